@@ -1,0 +1,58 @@
+#include "sextant/core/simulator.h"
+
+#include <cmath>
+
+namespace sextant {
+
+std::vector<Twist> command_all(const WorldModel& world,
+                               const std::vector<AgentController>& controllers) {
+  std::vector<Twist> commands;
+  commands.reserve(controllers.size());
+  for (int i = 0; i < static_cast<int>(controllers.size()); ++i) {
+    commands.push_back(controllers[i].command(world.sense(i), world.compass(i)));
+  }
+  return commands;
+}
+
+namespace {
+
+bool healthy(const WorldState& state) {
+  if (!state.positions.allFinite()) return false;
+  return min_pairwise_distance(state.positions) > 0.0;
+}
+
+}  // namespace
+
+SimulationResult simulate(const Scenario& scenario, const StepObserver& observer) {
+  WorldModel world(scenario);
+  std::vector<AgentController> controllers;
+  for (AgentSpec& spec : agent_specs(scenario)) controllers.emplace_back(std::move(spec));
+
+  SimulationResult result;
+  const long steps = scenario.steps();
+  bool go_on = !observer || observer(0, 0.0, world.state());
+  for (long k = 0; go_on && k < steps; ++k) {
+    if (scenario.integrator == Integrator::kHold) {
+      world.advance(command_all(world, controllers));
+    } else {
+      // RK4 evaluates the closed loop at intermediate states: a world per stage.
+      const ClosedLoop loop = [&](const WorldState& s) {
+        WorldModel stage(world);
+        stage.mutable_state() = s;
+        return command_all(stage, controllers);
+      };
+      rk4_step(world.mutable_state(), loop, scenario.dt);
+      world.advance(std::vector<Twist>(scenario.agents()));  // count the step, move nothing
+    }
+    result.steps = k + 1;
+    if (!healthy(world.state())) {
+      result.diverged = true;
+      break;
+    }
+    if (observer) go_on = observer(world.step(), world.time(), world.state());
+  }
+  result.final_state = world.state();
+  return result;
+}
+
+}  // namespace sextant

@@ -1,0 +1,30 @@
+#pragma once
+// The in-process reference simulator: N AgentControllers and one WorldModel wired by function
+// calls. `sextant sim` runs it; the distributed lockstep runtime must reproduce it bit for bit.
+
+#include <functional>
+#include <vector>
+
+#include "sextant/core/record.h"
+#include "sextant/core/world.h"
+
+namespace sextant {
+
+struct SimulationResult {
+  WorldState final_state;
+  long steps = 0;
+  bool diverged = false;  // a non-finite state or two agents met
+};
+
+/// Called after each step with (step, time, state); return false to stop early.
+using StepObserver = std::function<bool(long, double, const WorldState&)>;
+
+/// Commands of every agent for the world's current state: sense -> AgentController::command.
+std::vector<Twist> command_all(const WorldModel& world,
+                               const std::vector<AgentController>& controllers);
+
+/// Runs a scenario to its duration with the scenario's integrator. Faults are a property of
+/// the distributed runtime and are not simulated here.
+SimulationResult simulate(const Scenario& scenario, const StepObserver& observer);
+
+}  // namespace sextant

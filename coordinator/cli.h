@@ -1,0 +1,21 @@
+#pragma once
+// Sub-commands of the `sextant` CLI. Each lives in its own cmd_<name>.cpp, registers itself on
+// the app, and reports its result through Context::exit_code (0 done, 1 run failed, 2 bad
+// input). main() only wires them and turns exceptions into exit codes.
+
+#include <CLI/CLI.hpp>
+
+namespace sextant::cli {
+
+struct Context {
+  int exit_code = 0;
+};
+
+void add_sim(CLI::App& app, Context& context);
+void add_analyze(CLI::App& app, Context& context);
+#ifdef SEXTANT_HAVE_DDS
+void add_run(CLI::App& app, Context& context);
+void add_monitor(CLI::App& app, Context& context);
+#endif
+
+}  // namespace sextant::cli

@@ -1,0 +1,65 @@
+// `sextant sim SCENARIO --out DIR`: the in-process reference simulation (no DDS).
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+
+#include "cli.h"
+#include "rigidity_gate.h"
+#include "run_output.h"
+#include "sextant/core/record.h"
+#include "sextant/core/scenario.h"
+#include "sextant/core/simulator.h"
+
+namespace sextant::cli {
+
+void add_sim(CLI::App& app, Context& context) {
+  struct Options {
+    std::string scenario;
+    std::string out;
+    bool allow_flexible = false;
+    bool no_plot = false;
+    bool quiet = false;
+  };
+  auto options = std::make_shared<Options>();
+  CLI::App* sim = app.add_subcommand(
+      "sim", "Run a scenario in-process (the reference simulation; no DDS) and write "
+             "trajectory.csv, summary.json, events.jsonl and run.png into --out");
+  sim->add_option("scenario", options->scenario, "Scenario file (YAML)")->required();
+  sim->add_option("--out", options->out, "Output directory (default out/<scenario>-sim)");
+  sim->add_flag("--allow-flexible", options->allow_flexible,
+                "Run even if the target formation is not infinitesimally bearing rigid");
+  sim->add_flag("--no-plot", options->no_plot, "Do not draw run.png");
+  sim->add_flag("--quiet", options->quiet, "Print only the final summary line");
+  sim->callback([options, &context] {
+    const Scenario scenario = load_scenario(options->scenario);
+    require_rigid_target(scenario.formation, options->allow_flexible);
+    const std::string out =
+        options->out.empty() ? default_out_dir(options->scenario, "sim") : options->out;
+    RunRecorder recorder(scenario, out, "sim");
+    const long steps = scenario.steps();
+    const long report_every = std::max(1L, steps / 10);
+    const SimulationResult result =
+        simulate(scenario, [&](long step, double t, const WorldState& state) {
+          recorder.observe(step, t, state, step == steps);
+          if (!options->quiet && step > 0 && step % report_every == 0) {
+            const FormationErrors e = formation_errors(scenario, state);
+            std::cout << "step " << step << "/" << steps << "  t=" << t
+                      << "  bearing error " << e.bearing << "  sync error " << e.sync
+                      << std::endl;
+          }
+          return true;
+        });
+    if (result.diverged) {
+      recorder.observe(result.steps, result.steps * scenario.dt, result.final_state, true);
+      recorder.event({{"event", "diverged"}, {"step", result.steps}},
+                     result.steps * scenario.dt);
+    }
+    const nlohmann::json summary =
+        recorder.finish(result.final_state, result.steps, {{"diverged", result.diverged}});
+    if (!options->no_plot) draw_run(out, options->scenario);
+    std::cout << summary_line(summary) << "\noutputs in " << out << std::endl;
+    context.exit_code = result.diverged ? 1 : 0;
+  });
+}
+
+}  // namespace sextant::cli
