@@ -130,6 +130,25 @@ double rigidity_eigenvalue(const Graph& graph, const Eigen::Ref<const Bearings>&
   return value > tol ? value : 0.0;
 }
 
+int complete_graph_rank(const Eigen::Ref<const Configuration>& positions) {
+  const int d = static_cast<int>(positions.rows());
+  const int n = static_cast<int>(positions.cols());
+  // Assemble H-bar^T diag(P_g) H-bar of G^K block by block, without the dm x dn matrix.
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(d * n, d * n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) {
+      const Eigen::VectorXd e = positions.col(j) - positions.col(i);
+      if (e.norm() == 0.0) continue;  // coincident agents: no bearing between them
+      const Eigen::MatrixXd P = projection(e);
+      L.block(d * i, d * i, d, d) += P;
+      L.block(d * j, d * j, d, d) += P;
+      L.block(d * i, d * j, d, d) -= P;
+      L.block(d * j, d * i, d, d) -= P;
+    }
+  }
+  return numerical_rank(L);
+}
+
 RigidityReport analyze_rigidity(const Graph& graph,
                                 const Eigen::Ref<const Configuration>& positions) {
   RigidityReport report;
@@ -139,9 +158,10 @@ RigidityReport analyze_rigidity(const Graph& graph,
   report.required_rank = required_rank(report.dimension, report.agents);
   report.rank = numerical_rank(bearing_rigidity_matrix(graph, positions));
   report.infinitesimally_rigid = report.rank == report.required_rank;  // Thm 4
-  const int rank_complete =
-      numerical_rank(bearing_rigidity_matrix(Graph::complete(graph.agents()), positions));
-  report.globally_rigid = rank_complete == report.rank;  // Thm 2
+  // Thm 5: infinitesimal rigidity implies global rigidity; otherwise test Thm 2,
+  // rank R^K = rank R, with R~^T R~ of the complete graph (same null space as R^K).
+  report.globally_rigid =
+      report.infinitesimally_rigid || complete_graph_rank(positions) == report.rank;
   report.rigidity_eigenvalue =
       report.infinitesimally_rigid ? rigidity_eigenvalue(graph, bearings_of(graph, positions))
                                    : 0.0;
@@ -182,7 +202,8 @@ TargetFormation target_formation(const Graph& graph, const Eigen::Ref<const Bear
   for (int i = 0; i < n; ++i) T.block(d * i, 0, d, d).setIdentity();
   T /= std::sqrt(static_cast<double>(n));
   const Eigen::MatrixXd Pt = Eigen::MatrixXd::Identity(d * n, d * n) - T * T.transpose();
-  const double shift = std::max(1.0, L.diagonal().maxCoeff()) * 4.0 * n;
+  // Gershgorin: every eigenvalue of L is below its largest absolute row sum.
+  const double shift = 2.0 * L.cwiseAbs().rowwise().sum().maxCoeff() + 1.0;
   L = Pt * L * Pt + shift * T * T.transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(L);
   const Eigen::VectorXd& lambda = eig.eigenvalues();

@@ -47,6 +47,10 @@ int numerical_rank(const Eigen::Ref<const Eigen::MatrixXd>& A, double tolerance 
 /// dn - d - 1 (Zhao & Zelazo Thm 4(b)).
 int required_rank(int d, int n);
 
+/// rank R^K(p), the bearing rigidity matrix of the complete graph G^K (Zhao & Zelazo, before
+/// Thm 1), computed from the dn x dn matrix R~^T R~ of G^K.
+int complete_graph_rank(const Eigen::Ref<const Configuration>& positions);
+
 struct RigidityReport {
   int dimension = 0;
   int agents = 0;
