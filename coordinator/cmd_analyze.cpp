@@ -1,33 +1,119 @@
-// `sextant analyze FILE [--json]`: the bearing rigidity report of a formation file.
-// (Basic rank report; the rigid components and suggested edges of Tron et al. extend it.)
+// `sextant analyze FILE [--json] [--plot OUT]`: rigidity of a formation file (DESIGN.md
+// contract): Zhao & Zelazo's rank tests, Tron et al.'s rigid components and edges to add.
+#include <spdlog/spdlog.h>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
-#include <nlohmann/json.hpp>
 
 #include "cli.h"
-#include "sextant/core/rigidity.h"
+#include "sextant/core/error.h"
+#include "sextant/core/framework_analysis.h"
 #include "sextant/core/scenario.h"
 
 namespace sextant::cli {
 
+namespace {
+
+std::string shell_quoted(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) {
+    if (c == '\'') out += "'\\''";
+    else out += c;
+  }
+  return out + "'";
+}
+
+// Hands the framework to coordinator/plot_framework.py as JSON; returns false on failure.
+bool plot_framework(const Formation& f, const FrameworkAnalysis& a, const std::string& out) {
+  const char* env = std::getenv("SEXTANT_SCRIPT_DIR");
+  const std::string script =
+      std::string(env ? env : SEXTANT_PLOT_SCRIPT_DIR) + "/plot_framework.py";
+  if (!std::filesystem::exists(script)) {
+    spdlog::error("plot script {} not found", script);
+    return false;
+  }
+  nlohmann::json j = analysis_json(a);
+  j["positions"] = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < f.positions.cols(); ++i) {
+    std::vector<double> row(f.positions.col(i).data(),
+                            f.positions.col(i).data() + f.positions.rows());
+    j["positions"].push_back(row);
+  }
+  j["edge_list"] = nlohmann::json::array();
+  for (const Edge& e : f.graph.edges()) j["edge_list"].push_back({e.tail, e.head});
+  j["title"] = std::filesystem::path(f.source).filename().string();
+  const std::string input =
+      (std::filesystem::temp_directory_path() /
+       ("sextant-analyze-" + std::to_string(::getpid()) + ".json"))
+          .string();
+  {
+    std::ofstream file(input);
+    file << j.dump();
+  }
+  const std::string command = "python3 " + shell_quoted(script) + " " + shell_quoted(input) +
+                              " " + shell_quoted(out);
+  const int status = std::system(command.c_str());
+  std::filesystem::remove(input);
+  if (status != 0) {
+    spdlog::error("drawing {} failed (python3 with matplotlib needed)", out);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 void add_analyze(CLI::App& app, Context& context) {
-  auto file = std::make_shared<std::string>();
-  auto json = std::make_shared<bool>(false);
-  CLI::App* cmd = app.add_subcommand("analyze", "Bearing rigidity analysis of a formation file");
-  cmd->add_option("file", *file, "Formation file (YAML)")->required();
-  cmd->add_flag("--json", *json, "Print one JSON object");
-  cmd->callback([file, json, &context] {
-    const Formation f = load_formation(*file);
-    const RigidityReport r = analyze_rigidity(f.graph, f.positions);
-    const nlohmann::json out = {{"agents", r.agents},
-                                {"edges", r.edges},
-                                {"dimension", r.dimension},
-                                {"rank", r.rank},
-                                {"required_rank", r.required_rank},
-                                {"infinitesimally_rigid", r.infinitesimally_rigid},
-                                {"globally_rigid", r.globally_rigid},
-                                {"rigidity_eigenvalue", r.rigidity_eigenvalue}};
-    std::cout << (*json ? out.dump() : out.dump(2)) << std::endl;
-    context.exit_code = 0;
+  struct Options {
+    std::string file;
+    bool json = false;
+    std::string plot;
+    double threshold = -1.0;
+    double angle = -1.0;
+    std::string method = "auto";
+    bool no_suggest = false;
+  };
+  auto options = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand(
+      "analyze", "Bearing rigidity of a formation file: rank test (Zhao & Zelazo Thm 4), rigid "
+                 "components (Tron et al. Cor 11) and edges to add (Prop 13)");
+  cmd->add_option("file", options->file, "Formation file (YAML: dimension, positions | "
+                                         "bearings, edges)")->required();
+  cmd->add_flag("--json", options->json, "Print the JSON object of the DESIGN.md contract");
+  cmd->add_option("--plot", options->plot,
+                  "Draw the framework (components in colours, suggested edges dashed) to OUT");
+  cmd->add_option("--sv-threshold", options->threshold,
+                  "Singular values of M = D C_d U at or below this are zero (Tron et al. "
+                  "Sec. VI-A; in [0, 1]); default: numerical rank tolerance");
+  cmd->add_option("--angle-tolerance", options->angle,
+                  "Clustering tolerance on row directions of L [rad]; default from the "
+                  "singular values");
+  cmd->add_option("--method", options->method, "auto | dense | sparse (null space of M)")
+      ->check(CLI::IsMember({"auto", "dense", "sparse"}));
+  cmd->add_flag("--no-suggest", options->no_suggest, "Do not search for edges to add");
+  cmd->callback([options, &context] {
+    const Formation f = load_formation(options->file);
+    AnalysisOptions analysis_options;
+    ComponentOptions& c = analysis_options.enforcement.components;
+    c.singular_value_threshold = options->threshold;
+    c.angle_tolerance = options->angle;
+    if (options->method == "dense") c.method = ComponentOptions::Method::kDense;
+    if (options->method == "sparse") c.method = ComponentOptions::Method::kSparse;
+    analysis_options.suggest = !options->no_suggest;
+    const FrameworkAnalysis a = analyze_framework(f.graph, f.positions, f.bearings,
+                                                  analysis_options);
+    if (options->json) {
+      std::cout << analysis_json(a).dump() << std::endl;
+    } else {
+      std::cout << f.source << ": " << analysis_report(a, f.graph);
+    }
+    context.exit_code = 0;  // rigid or not, the analysis itself succeeded
+    if (!options->plot.empty() && !plot_framework(f, a, options->plot)) context.exit_code = 1;
   });
 }
 

@@ -1,21 +1,22 @@
 #include "rigidity_gate.h"
 
-#include <sstream>
-
 #include "sextant/core/error.h"
-#include "sextant/core/rigidity.h"
+#include "sextant/core/framework_analysis.h"
 
 namespace sextant::cli {
 
 void require_rigid_target(const Formation& formation, bool allow_flexible) {
   if (allow_flexible) return;
-  const RigidityReport report = analyze_rigidity(formation.graph, formation.positions);
-  if (report.infinitesimally_rigid) return;
-  std::ostringstream out;
-  out << formation.source << ": formation: the target formation is not infinitesimally bearing "
-      << "rigid: rank R = " << report.rank << " < dn - d - 1 = " << report.required_rank
-      << " (Zhao & Zelazo Thm 4); run `sextant analyze` on it, or pass --allow-flexible";
-  throw InputError(out.str());
+  AnalysisOptions options;
+  // The rank test decides (Zhao & Zelazo Thm 4); the report explains what is missing.
+  const FrameworkAnalysis analysis =
+      analyze_framework(formation.graph, formation.positions, formation.bearings, options);
+  if (analysis.rigidity.infinitesimally_rigid) return;
+  throw InputError(formation.source +
+                   ": formation: the target formation is not infinitesimally bearing rigid, "
+                   "so the control law cannot reach it uniquely (Zhao & Zelazo Assumption 1). "
+                   "Add the suggested edges or pass --allow-flexible.\n" +
+                   analysis_report(analysis, formation.graph));
 }
 
 }  // namespace sextant::cli

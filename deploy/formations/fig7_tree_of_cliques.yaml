@@ -1,0 +1,38 @@
+# Tron et al. Fig. 7 style: a tree of cliques in 2-D. K4 on agents 0-3 (edges 0-5), K4 on 4-7
+# (edges 6-11), K4 on 8-11 (edges 12-17), joined by the bridges 18 = [1, 4] and 19 = [3, 9].
+# Five rigid components: the three cliques and the two bridges (a bridge lies on no cycle).
+dimension: 2
+positions:
+  - [0, 0]
+  - [1, 0.1]
+  - [0.4, 0.9]
+  - [1.2, 1.1]
+  - [3, 0.2]
+  - [4, 0]
+  - [3.5, 1.2]
+  - [4.2, 0.9]
+  - [0.5, 3]
+  - [1.5, 3.2]
+  - [0.7, 4.1]
+  - [1.6, 4.3]
+edges:
+  - [0, 1]
+  - [0, 2]
+  - [0, 3]
+  - [1, 2]
+  - [1, 3]
+  - [2, 3]
+  - [4, 5]
+  - [4, 6]
+  - [4, 7]
+  - [5, 6]
+  - [5, 7]
+  - [6, 7]
+  - [8, 9]
+  - [8, 10]
+  - [8, 11]
+  - [9, 10]
+  - [9, 11]
+  - [10, 11]
+  - [1, 4]
+  - [3, 9]
