@@ -1,0 +1,76 @@
+#pragma once
+// One agent as a DDS node: it learns its spec from the FormationSpec topic, answers every
+// Sensing sample of its own topic with the Command its AgentController computes, and reports
+// its life cycle on AgentStatus (whose writer carries the agent's liveliness lease). It never
+// subscribes to anything with world-frame data; the compass R_W_B arrives only for law (8).
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+
+#include <sextant/msg/commandPubSubTypes.h>
+#include <sextant/msg/formation_specPubSubTypes.h>
+#include <sextant/msg/sensingPubSubTypes.h>
+#include <sextant/msg/statusPubSubTypes.h>
+
+#include "sextant/core/world.h"
+#include "sextant/dds/convert.h"
+#include "sextant/dds/endpoints.h"
+#include "sextant/dds/participant.h"
+
+namespace sextant::agent {
+
+struct AgentOptions {
+  int agent = 0;
+  std::uint64_t run = 0;  // 0: follow the run of the first spec received
+  dds::ParticipantOptions participant;
+  /// Leave when the world that fed this agent disappears (no orphans when the world dies).
+  bool exit_with_world = true;
+};
+
+struct AgentCounters {
+  std::uint64_t commands = 0;
+  std::uint64_t rejected = 0;
+  long last_step = -1;
+};
+
+class AgentNode {
+ public:
+  explicit AgentNode(const AgentOptions& options);
+  ~AgentNode();
+
+  /// Serves until `stop` is set or the world left; returns the process exit code.
+  int run(const std::atomic<bool>& stop);
+  AgentCounters counters() const;
+
+ private:
+  using SpecReader = dds::TopicReader<msg::FormationSpec, msg::FormationSpecPubSubType>;
+  using SensingReader = dds::TopicReader<msg::Sensing, msg::SensingPubSubType>;
+  using CommandWriter = dds::TopicWriter<msg::Command, msg::CommandPubSubType>;
+  using StatusWriter = dds::TopicWriter<msg::AgentStatus, msg::AgentStatusPubSubType>;
+
+  void on_spec(const msg::FormationSpec& sample);
+  void on_sensing(const msg::Sensing& sample);
+  void publish_status(msg::AgentState state, const std::string& message);
+  void reject(const std::string& what);
+  void start_control();
+
+  AgentOptions options_;
+  dds::Participant participant_;  // first member: destroyed after every endpoint
+  std::unique_ptr<StatusWriter> status_writer_;
+  std::unique_ptr<SpecReader> spec_reader_;
+  std::unique_ptr<CommandWriter> command_writer_;
+  std::unique_ptr<SensingReader> sensing_reader_;
+
+  mutable std::mutex mutex_;
+  std::optional<dds::SpecSample> pending_spec_;  // received, not yet in use
+  std::optional<AgentController> controller_;    // in use by the sensing callback
+  std::uint64_t run_ = 0;
+  AgentCounters counters_;
+  std::atomic<bool> world_seen_{false};
+  std::atomic<bool> world_left_{false};
+};
+
+}  // namespace sextant::agent

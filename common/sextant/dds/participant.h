@@ -1,0 +1,83 @@
+#pragma once
+// Participants created from the XML profiles of deploy/profiles/ (DESIGN.md network rule: the
+// default profile confines everything to loopback). Entity creation failures throw; Fast DDS
+// return codes are converted here, at the boundary.
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+namespace sextant::dds {
+
+/// A DDS entity could not be created or used (not bad input: the middleware refused).
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Participant ids: fixed per role so that many processes start without port probing.
+constexpr int kWorldParticipantId = 0;
+inline int agent_participant_id(int agent) { return agent + 1; }
+/// Observers (monitor, benchmarks) let Fast DDS pick an id (-1 = automatic).
+constexpr int kAutomaticParticipantId = -1;
+
+struct ParticipantOptions {
+  int domain = 0;
+  int participant_id = kAutomaticParticipantId;
+  std::string name = "sextant";
+  /// XML file with the participant profile; empty: SEXTANT_PROFILES_FILE, else the project's
+  /// deploy/profiles/loopback.xml.
+  std::string profile_file;
+  /// Profile name; empty: SEXTANT_PROFILE, else "sextant_loopback".
+  std::string profile;
+};
+
+/// The default loopback profile file (deploy/profiles/loopback.xml, or
+/// $SEXTANT_PROFILES_DIR/loopback.xml when that variable is set).
+std::string default_profile_file();
+
+/// Domain id: the CLI value when given, else SEXTANT_DOMAIN when set, else the scenario's.
+/// Throws InputError for a value outside [0, 232].
+int resolve_domain(std::optional<int> cli_domain, int scenario_domain);
+
+/// One DomainParticipant with one publisher and one subscriber; owns the topics it created.
+/// Readers and writers made on it must be destroyed before it (declare it first).
+class Participant {
+ public:
+  explicit Participant(const ParticipantOptions& options);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  eprosima::fastdds::dds::DomainParticipant* get() const { return participant_; }
+  eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
+  eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
+  int domain() const { return domain_; }
+
+  /// The topic `name` of type PubSubType (registered on first use).
+  template <class PubSubType>
+  eprosima::fastdds::dds::Topic* topic(const std::string& name) {
+    return topic_of(name, eprosima::fastdds::dds::TypeSupport(new PubSubType()));
+  }
+
+ private:
+  eprosima::fastdds::dds::Topic* topic_of(const std::string& name,
+                                          eprosima::fastdds::dds::TypeSupport type);
+
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+  std::mutex mutex_;
+  int domain_ = 0;
+};
+
+}  // namespace sextant::dds

@@ -1,0 +1,34 @@
+#pragma once
+// QoS per topic and mode, in one place (the table in docs/runtime.md is this file).
+//
+// | topic          | reliability            | durability      | history        |
+// |----------------|------------------------|-----------------|----------------|
+// | formation_spec | RELIABLE               | TRANSIENT_LOCAL | KEEP_LAST 1/agent |
+// | sensing/<i>    | lockstep RELIABLE, realtime BEST_EFFORT | VOLATILE | KEEP_LAST 1 |
+// | command        | lockstep RELIABLE, realtime BEST_EFFORT | VOLATILE | KEEP_LAST 1/agent |
+// | agent_status   | RELIABLE, liveliness AUTOMATIC lease 1 s | TRANSIENT_LOCAL | KEEP_LAST 1/agent |
+// | telemetry      | writer RELIABLE (readers may be BEST_EFFORT) | VOLATILE | KEEP_LAST 1 |
+//
+// Reliable writers send heartbeats every 20 ms (the 3 s default is far too slow for a control
+// loop that loses a packet). Keyed topics lift the default limit of 10 instances.
+
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+
+#include "sextant/core/scenario.h"
+
+namespace sextant::dds {
+
+enum class TopicKind { kFormationSpec, kSensing, kCommand, kStatus, kTelemetry };
+
+/// Liveliness lease of every agent's status writer: an agent silent this long is lost.
+constexpr double kAgentLeaseSeconds = 1.0;
+/// Heartbeat period of reliable writers.
+constexpr double kHeartbeatSeconds = 0.020;
+
+eprosima::fastdds::dds::DataWriterQos writer_qos(TopicKind topic, Mode mode);
+eprosima::fastdds::dds::DataReaderQos reader_qos(TopicKind topic, Mode mode);
+/// Telemetry for an observer that must never slow the world down.
+eprosima::fastdds::dds::DataReaderQos observer_reader_qos();
+
+}  // namespace sextant::dds

@@ -1,0 +1,133 @@
+// `sextant monitor`: watch a running formation from another terminal. A passive observer of
+// the telemetry and agent-status topics (best effort: it never slows the world down).
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include <sextant/msg/statusPubSubTypes.h>
+#include <sextant/msg/telemetryPubSubTypes.h>
+
+#include "cli.h"
+#include "sextant/dds/endpoints.h"
+#include "sextant/dds/participant.h"
+#include "sextant/dds/qos.h"
+#include "sextant/dds/topics.h"
+
+namespace sextant::cli {
+
+namespace {
+
+std::atomic<bool> g_monitor_stop{false};
+void on_monitor_signal(int) { g_monitor_stop = true; }
+
+struct MonitorOptions {
+  std::optional<int> domain;
+  std::string profile_file;
+  std::string profile;
+  double period_s = 0.5;
+  double timeout_s = 0.0;
+  bool poses = false;
+  bool follow = false;
+};
+
+int monitor(const MonitorOptions& options) {
+  dds::ParticipantOptions p;
+  p.domain = dds::resolve_domain(options.domain, 0);
+  p.name = "sextant-monitor";
+  p.profile_file = options.profile_file;
+  p.profile = options.profile;
+  dds::Participant participant(p);
+
+  std::mutex mutex;
+  std::optional<msg::Telemetry> latest;
+  bool fresh = false;
+  std::map<int, msg::AgentStatus> agents;
+  using TelemetryReader = dds::TopicReader<msg::Telemetry, msg::TelemetryPubSubType>;
+  using StatusReader = dds::TopicReader<msg::AgentStatus, msg::AgentStatusPubSubType>;
+  TelemetryReader telemetry(participant, dds::kTelemetryTopic, dds::observer_reader_qos(),
+                            [&](const msg::Telemetry& t, const auto&) {
+                              std::lock_guard<std::mutex> lock(mutex);
+                              latest = t;
+                              fresh = true;
+                            });
+  StatusReader status(participant, dds::kStatusTopic,
+                      dds::reader_qos(dds::TopicKind::kStatus, Mode::kLockstep),
+                      [&](const msg::AgentStatus& s, const auto&) {
+                        std::lock_guard<std::mutex> lock(mutex);
+                        agents[s.agent()] = s;
+                      });
+
+  std::cout << "monitor: watching DDS domain " << p.domain << " (Ctrl-C to leave)" << std::endl;
+  const auto started = std::chrono::steady_clock::now();
+  bool seen = false;
+  while (!g_monitor_stop) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(options.period_s));
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!fresh) {
+      if (!seen && options.timeout_s > 0.0 &&
+          std::chrono::steady_clock::now() - started >
+              std::chrono::duration<double>(options.timeout_s)) {
+        std::cerr << "monitor: no telemetry within " << options.timeout_s << " s" << std::endl;
+        return 1;
+      }
+      continue;
+    }
+    fresh = false;
+    seen = true;
+    const msg::Telemetry& t = *latest;
+    int ready = 0;
+    for (const auto& [id, s] : agents) ready += s.run() == t.run() && s.state() == msg::AGENT_READY;
+    std::cout << t.scenario() << " [" << t.mode() << "] step " << t.step() << "/" << t.steps()
+              << "  t=" << t.t() << "  bearing error " << t.bearing_error() << "  sync error "
+              << t.sync_error() << "  agents ready " << ready << "/" << t.poses().size()
+              << std::endl;
+    if (options.poses) {
+      for (const msg::Pose& pose : t.poses()) {
+        std::cout << "  agent " << pose.agent() << "  p_W = [" << pose.p_W()[0] << ", "
+                  << pose.p_W()[1] << ", " << pose.p_W()[2] << "]  q_W_B = [" << pose.q_W_B()[0]
+                  << ", " << pose.q_W_B()[1] << ", " << pose.q_W_B()[2] << ", "
+                  << pose.q_W_B()[3] << "]" << std::endl;
+      }
+    }
+    if (t.finished() && !options.follow) {
+      std::cout << "monitor: the run finished" << std::endl;
+      return 0;
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+void add_monitor(CLI::App& app, Context& context) {
+  auto options = std::make_shared<MonitorOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "monitor", "Watch a running formation (telemetry of `sextant run`) from another terminal");
+  cmd->add_option("--domain", options->domain,
+                  "DDS domain id (default: SEXTANT_DOMAIN, else 0)");
+  cmd->add_option("--profile-file", options->profile_file, "Fast DDS XML profile file");
+  cmd->add_option("--profile", options->profile, "Participant profile name");
+  cmd->add_option("--period", options->period_s, "Seconds between lines")->check(
+      CLI::PositiveNumber);
+  cmd->add_option("--timeout", options->timeout_s,
+                  "Give up (exit 1) when no telemetry arrives within this many seconds");
+  cmd->add_flag("--poses", options->poses, "Print every agent's true pose too");
+  cmd->add_flag("--follow", options->follow, "Keep watching after a run finished");
+  cmd->callback([options, &context] {
+    struct sigaction action {};
+    action.sa_handler = on_monitor_signal;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, nullptr);
+    sigaction(SIGTERM, &action, nullptr);
+    context.exit_code = monitor(*options);
+  });
+}
+
+}  // namespace sextant::cli

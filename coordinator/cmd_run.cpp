@@ -1,0 +1,198 @@
+// `sextant run SCENARIO --out DIR`: the distributed run. Starts sextant-world and one
+// sextant-agent per agent (fork/exec, binaries next to this one), supervises them, and stops
+// everything in order at the end, on error and on Ctrl-C: no orphan processes, no SHM files
+// of the run left in /dev/shm. The outputs are those of `sim` (DESIGN.md contract).
+#include <signal.h>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <random>
+#include <thread>
+
+#include "cli.h"
+#include "launcher.h"
+#include "rigidity_gate.h"
+#include "run_output.h"
+#include "sextant/core/error.h"
+#include "sextant/core/scenario.h"
+#include "sextant/dds/participant.h"
+
+namespace sextant::cli {
+
+namespace {
+
+std::atomic<int> g_interrupts{0};
+void on_interrupt(int) { ++g_interrupts; }
+
+struct RunOptions {
+  std::string scenario;
+  std::string out;
+  std::optional<int> domain;
+  std::string mode;
+  std::string profile_file;
+  std::string profile;
+  double start_timeout_s = 60.0;
+  bool allow_flexible = false;
+  bool no_plot = false;
+  bool quiet = false;
+};
+
+std::uint64_t new_run_id() {
+  std::random_device device;
+  const std::uint64_t id = (static_cast<std::uint64_t>(device()) << 32) ^ device();
+  return id == 0 ? 1 : id;
+}
+
+std::int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+/// Supervises one run; returns the exit code.
+int supervise(const RunOptions& options, const Scenario& scenario, int domain,
+              const std::string& out) {
+  const std::string world_binary = sibling_executable("sextant-world");
+  const std::string agent_binary = sibling_executable("sextant-agent");
+  const std::uint64_t run = new_run_id();
+  const std::string logs = out + "/logs";
+  std::filesystem::create_directories(logs);
+
+  std::vector<std::string> common = {"--domain", std::to_string(domain), "--run-id",
+                                     std::to_string(run)};
+  if (!options.profile_file.empty()) {
+    common.insert(common.end(), {"--profile-file", options.profile_file});
+  }
+  if (!options.profile.empty()) common.insert(common.end(), {"--profile", options.profile});
+
+  ShmJanitor janitor(domain);
+  struct sigaction action {};
+  action.sa_handler = on_interrupt;
+  sigemptyset(&action.sa_mask);
+  struct sigaction old_int {}, old_term {};
+  sigaction(SIGINT, &action, &old_int);
+  sigaction(SIGTERM, &action, &old_term);
+  g_interrupts = 0;
+
+  int code = 1;
+  {
+    ProcessGroup children;
+    std::vector<std::string> world_args = {world_binary, options.scenario, "--out", out,
+                                           "--launch-time-ns", std::to_string(now_ns()),
+                                           "--start-timeout",
+                                           std::to_string(options.start_timeout_s)};
+    world_args.insert(world_args.end(), common.begin(), common.end());
+    if (!options.mode.empty()) world_args.insert(world_args.end(), {"--mode", options.mode});
+    if (options.quiet) world_args.push_back("--quiet");
+    const pid_t world = children.spawn("world", world_args);
+    std::vector<pid_t> agents;
+    for (int i = 0; i < scenario.agents() && g_interrupts == 0; ++i) {
+      std::vector<std::string> args = {agent_binary, "--agent", std::to_string(i)};
+      args.insert(args.end(), common.begin(), common.end());
+      agents.push_back(
+          children.spawn("agent " + std::to_string(i), args,
+                         logs + "/agent-" + std::to_string(i) + ".log"));
+      // Stagger start-up a little: a discovery storm of many participants at once has hit
+      // an internal assert of Fast DDS 2.9 (DESIGN.md).
+      std::this_thread::sleep_for(std::chrono::milliseconds(scenario.agents() > 16 ? 20 : 5));
+    }
+    if (!options.quiet) {
+      std::cout << "run: world (pid " << world << ") and " << agents.size()
+                << " agent processes on DDS domain " << domain << "; agent logs in " << logs
+                << std::endl;
+    }
+
+    bool world_done = false;
+    bool forwarded = false;
+    auto forwarded_at = std::chrono::steady_clock::now();
+    while (!world_done) {
+      for (const ProcessGroup::Exit& e : children.reap()) {
+        if (e.pid == world) {
+          world_done = true;
+          code = e.signaled ? 1 : e.code;
+          if (e.signaled) spdlog::error("the world process died (signal {})", e.code - 128);
+        } else if (!forwarded && (e.signaled || e.code != 0)) {
+          spdlog::warn("{} (pid {}) exited with {} {}", e.label, e.pid,
+                       e.signaled ? "signal" : "code", e.signaled ? e.code - 128 : e.code);
+        }
+      }
+      if (g_interrupts > 0 && !forwarded) {
+        // Ctrl-C: the world closes its outputs first, then the agents go.
+        std::cerr << "run: interrupted; stopping the world and the agents" << std::endl;
+        children.signal(world, SIGINT);
+        forwarded = true;
+        forwarded_at = std::chrono::steady_clock::now();
+      }
+      if (forwarded && !world_done &&
+          (g_interrupts > 1 || std::chrono::steady_clock::now() - forwarded_at >
+                                   std::chrono::seconds(10))) {
+        children.signal(world, SIGKILL);
+      }
+      if (!world_done) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    // The agents leave by themselves when the world is gone; give them a moment, then end
+    // the rest by pid.
+    if (!children.wait_all(std::chrono::milliseconds(1500))) {
+      children.terminate_all(std::chrono::milliseconds(2000));
+    }
+    if (g_interrupts > 0) code = code == 0 ? 1 : code;
+  }
+  const std::vector<std::string> removed = janitor.clean();
+  if (!removed.empty()) {
+    spdlog::debug("removed {} shared-memory files left by the run", removed.size());
+  }
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGTERM, &old_term, nullptr);
+  return code;
+}
+
+}  // namespace
+
+void add_run(CLI::App& app, Context& context) {
+  auto options = std::make_shared<RunOptions>();
+  CLI::App* run = app.add_subcommand(
+      "run", "Run a scenario distributed over DDS: the world and one process per agent "
+             "(loopback by default); writes the same outputs as `sim` into --out");
+  run->add_option("scenario", options->scenario, "Scenario file (YAML)")->required();
+  run->add_option("--out", options->out, "Output directory (default out/<scenario>-run)");
+  run->add_option("--domain", options->domain,
+                  "DDS domain id (default: SEXTANT_DOMAIN, else runtime.domain)");
+  run->add_option("--mode", options->mode, "Override runtime.mode")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
+  run->add_option("--profile-file", options->profile_file,
+                  "Fast DDS XML profile file (default deploy/profiles/loopback.xml)");
+  run->add_option("--profile", options->profile, "Participant profile name in that file");
+  run->add_option("--start-timeout", options->start_timeout_s,
+                  "Seconds to wait until every agent matched");
+  run->add_flag("--allow-flexible", options->allow_flexible,
+                "Run even if the target formation is not infinitesimally bearing rigid");
+  run->add_flag("--no-plot", options->no_plot, "Do not draw run.png");
+  run->add_flag("--quiet", options->quiet, "Print only the final summary line");
+  run->callback([options, &context] {
+    Scenario scenario = load_scenario(options->scenario);
+    require_rigid_target(scenario.formation, options->allow_flexible);
+    const int domain = dds::resolve_domain(options->domain, scenario.runtime.domain);
+    const std::string out =
+        options->out.empty() ? default_out_dir(options->scenario, "run") : options->out;
+    std::filesystem::create_directories(out);
+    // A stale summary must not pass for this run's.
+    std::filesystem::remove(out + "/summary.json");
+    context.exit_code = supervise(*options, scenario, domain, out);
+    if (!std::filesystem::exists(out + "/summary.json")) {
+      std::cerr << "sextant: run failed: the world wrote no summary (see above)" << std::endl;
+      context.exit_code = context.exit_code == 0 ? 1 : context.exit_code;
+      return;
+    }
+    if (!options->no_plot) draw_run(out, options->scenario);
+    std::ifstream in(out + "/summary.json");
+    const nlohmann::json summary = nlohmann::json::parse(in);
+    std::cout << summary_line(summary) << "\noutputs in " << out << std::endl;
+  });
+}
+
+}  // namespace sextant::cli

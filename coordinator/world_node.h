@@ -1,0 +1,130 @@
+#pragma once
+// The simulated world as a DDS node (sextant-world): the only process that knows the world
+// frame. It owns the WorldModel and the RunRecorder, publishes every agent's spec and
+// sensing, collects commands and integrates them.
+//
+// lockstep: per step (per RK4 stage) Sensing(k) goes to every agent, the world waits for
+//   Command(k) of every live agent (at most runtime.step_timeout_s), then WorldModel::advance.
+//   It evaluates exactly the calls of `sextant sim` on the same doubles: bit-equal outputs.
+// realtime: ticks on the wall clock at runtime.rate_hz, one dt per tick, zero-order hold of
+//   the latest command; commands older than runtime.max_command_age_s are not applied, late
+//   and stale commands are counted in events.jsonl.
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <sextant/msg/commandPubSubTypes.h>
+#include <sextant/msg/formation_specPubSubTypes.h>
+#include <sextant/msg/sensingPubSubTypes.h>
+#include <sextant/msg/statusPubSubTypes.h>
+#include <sextant/msg/telemetryPubSubTypes.h>
+
+#include "sextant/core/record.h"
+#include "sextant/core/world.h"
+#include "sextant/dds/endpoints.h"
+#include "sextant/dds/participant.h"
+
+namespace sextant::world {
+
+struct WorldOptions {
+  std::string out_dir;
+  std::uint64_t run = 0;
+  dds::ParticipantOptions participant;
+  double start_timeout_s = 60.0;
+  /// Wall-clock time (ns since the epoch) the launcher started; for the start-up time.
+  std::int64_t launch_time_ns = 0;
+  bool quiet = false;
+};
+
+class WorldNode {
+ public:
+  WorldNode(const Scenario& scenario, const WorldOptions& options);
+  ~WorldNode();
+  WorldNode(const WorldNode&) = delete;
+  WorldNode& operator=(const WorldNode&) = delete;
+
+  /// Runs the scenario to its end (or until `stop`); returns the exit code (0 done, 1 failed:
+  /// diverged, agents lost for good, start-up timed out, interrupted).
+  int run(const std::atomic<bool>& stop);
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  using SpecWriter = dds::TopicWriter<msg::FormationSpec, msg::FormationSpecPubSubType>;
+  using SensingWriter = dds::TopicWriter<msg::Sensing, msg::SensingPubSubType>;
+  using TelemetryWriter = dds::TopicWriter<msg::Telemetry, msg::TelemetryPubSubType>;
+  using CommandReader = dds::TopicReader<msg::Command, msg::CommandPubSubType>;
+  using StatusReader = dds::TopicReader<msg::AgentStatus, msg::AgentStatusPubSubType>;
+
+  struct AgentSlot {
+    bool ready = false;       // READY status of this run seen
+    bool alive = true;        // liveliness not lost since
+    bool responsive = true;   // answered the last lockstep round in time
+    long pid = 0;
+    // Latest command received.
+    bool has_command = false;
+    long step = -1;
+    int stage = 0;
+    Twist twist;
+    Clock::time_point received;
+    // Counters.
+    std::uint64_t commands = 0, late = 0, stale = 0, missing = 0, deadline_missed = 0;
+    std::uint64_t window_late = 0, window_stale = 0;
+    bool lost_reported = false;
+  };
+
+  bool wait_until_ready(const std::atomic<bool>& stop);
+  int run_lockstep(const std::atomic<bool>& stop);
+  int run_realtime(const std::atomic<bool>& stop);
+  /// Lockstep round: sensing of `model` to every agent, the commands of the live agents back.
+  std::vector<Twist> exchange(const WorldModel& model, long step, int stage,
+                              const std::atomic<bool>& stop);
+  void publish_sensing(const WorldModel& model, long step, int stage);
+  void publish_telemetry(bool force, bool finished);
+  void on_command(const msg::Command& sample);
+  void on_status(const msg::AgentStatus& sample,
+                 const eprosima::fastdds::dds::SampleInfo& info);
+  void on_liveliness(const eprosima::fastdds::dds::LivelinessChangedStatus& status);
+  void reject(const std::string& what);
+  /// Events queued by callbacks, written by the main thread (the recorder is not shared).
+  void flush_events();
+  void queue_event(nlohmann::json line);
+  void progress(long step);
+  nlohmann::json finish(long steps, bool diverged, bool interrupted);
+  bool live(const AgentSlot& slot) const { return slot.ready && slot.alive; }
+
+  const Scenario& scenario_;
+  WorldOptions options_;
+  WorldModel world_;
+  RunRecorder recorder_;
+  const long steps_;
+
+  dds::Participant participant_;  // declared before every endpoint: destroyed after them
+  std::unique_ptr<SpecWriter> spec_writer_;
+  std::vector<std::unique_ptr<SensingWriter>> sensing_writers_;
+  std::unique_ptr<TelemetryWriter> telemetry_writer_;
+  std::unique_ptr<StatusReader> status_reader_;
+  std::unique_ptr<CommandReader> command_reader_;
+
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::vector<AgentSlot> agents_;
+  std::map<eprosima::fastrtps::rtps::InstanceHandle_t, int> status_writer_agent_;
+  std::vector<nlohmann::json> pending_events_;
+  std::uint64_t rejected_ = 0;
+  long round_step_ = -1;  // the lockstep round in flight
+  int round_stage_ = 0;
+
+  Clock::time_point started_;
+  Clock::time_point last_telemetry_;
+  double startup_s_ = 0.0;
+  double wall_s_ = 0.0;
+};
+
+}  // namespace sextant::world
