@@ -55,7 +55,10 @@ bool plot_framework(const Formation& f, const FrameworkAnalysis& a, const std::s
     std::ofstream file(input);
     file << j.dump();
   }
-  const std::string command = "python3 " + shell_quoted(script) + " " + shell_quoted(input) +
+  // The system interpreter carries the Debian matplotlib; a user's pyenv may not.
+  const std::string python =
+      std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  const std::string command = python + " " + shell_quoted(script) + " " + shell_quoted(input) +
                               " " + shell_quoted(out);
   const int status = std::system(command.c_str());
   std::filesystem::remove(input);

@@ -58,7 +58,8 @@ BlockNullSpace dense_block(const Eigen::SparseMatrix<double>& C,
   const double smallest_nonzero = k < m ? sigma(m - k - 1) : 1.0;
   block.angle_tolerance = options.angle_tolerance >= 0.0
                               ? options.angle_tolerance
-                              : default_angle_tolerance(largest_zero, smallest_nonzero);
+                              : default_angle_tolerance(largest_zero, smallest_nonzero,
+                                                        block.basis.rowwise().norm().minCoeff());
   return block;
 }
 
@@ -91,9 +92,10 @@ BlockNullSpace sparse_block(const Eigen::SparseMatrix<double>& C,
 
 }  // namespace
 
-double default_angle_tolerance(double largest_zero, double smallest_nonzero) {
+double default_angle_tolerance(double largest_zero, double smallest_nonzero,
+                               double smallest_row_norm) {
   const double ratio = smallest_nonzero > 0.0 ? largest_zero / smallest_nonzero : 1.0;
-  return std::clamp(4.0 * ratio, 1e-6, 0.35);
+  return std::clamp(4.0 * ratio / std::max(smallest_row_norm, 1e-12), 1e-6, 0.35);
 }
 
 Eigen::MatrixXd ComponentAnalysis::null_basis(int edges) const {

@@ -56,11 +56,14 @@ struct ComponentAnalysis {
 ComponentAnalysis analyze_components(const Graph& graph, const Eigen::Ref<const Bearings>& u,
                                      const ComponentOptions& options = {});
 
-/// Default clustering tolerance from the spectrum: with sigma_k the largest singular value
-/// taken as zero and sigma_{k+1} the smallest kept, the null space is perturbed by an angle of
-/// order sigma_k / sigma_{k+1} (Wedin's sin-theta theorem); four times that, clamped to
+/// Default clustering tolerance from the spectrum. With sigma_k the largest singular value
+/// taken as zero and sigma_{k+1} the smallest kept, the computed null space is turned by an
+/// angle theta with sin(theta) of order sigma_k / sigma_{k+1} (Wedin's sin-theta theorem). A
+/// row of L of norm r moves by at most sin(theta), so its direction by sin(theta) / r; two rows
+/// of one class differ by twice that. Default: 4 sin(theta) / r_min, clamped to
 /// [1e-6, 0.35] rad.
-double default_angle_tolerance(double largest_zero, double smallest_nonzero);
+double default_angle_tolerance(double largest_zero, double smallest_nonzero,
+                               double smallest_row_norm);
 
 /// Clusters the rows of L by direction, treating each row as a line through the origin
 /// (Tron et al. Thm 10: interdependent iff (L)_k ~ (L)_k~). Distances are pairwise angles
