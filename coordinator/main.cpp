@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   sextant::cli::Context context;
   sextant::cli::add_analyze(app, context);
   sextant::cli::add_sim(app, context);
+  sextant::cli::add_plot(app, context);
   sextant::cli::add_bench(app, context);
 #ifdef SEXTANT_HAVE_DDS
   sextant::cli::add_run(app, context);

@@ -129,6 +129,7 @@ nlohmann::json RunRecorder::finish(const WorldState& final_state, long steps,
   const double scale0 = scale(initial_.positions);
   nlohmann::json summary = {
       {"scenario", scenario_.name},
+      {"scenario_path", std::filesystem::absolute(scenario_.path).string()},
       {"mode", mode_},
       {"law", law_name(scenario_.law)},
       {"agents", scenario_.agents()},
