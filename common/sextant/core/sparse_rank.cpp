@@ -33,19 +33,30 @@ double default_sparse_tolerance(const Eigen::SparseMatrix<double>& A) {
          std::numeric_limits<double>::epsilon();
 }
 
-int sparse_rank(const Eigen::SparseMatrix<double>& A, double tolerance) {
-  if (A.rows() == 0 || A.cols() == 0 || A.nonZeros() == 0) return 0;
-  Eigen::SPQR<SpqrMatrix> qr;
-  factor(qr, A, tolerance);
-  return static_cast<int>(qr.rank());
-}
+namespace {
 
-Eigen::MatrixXd sparse_null_space(const Eigen::SparseMatrix<double>& A, double tolerance) {
+struct QrNullSpace {
+  Eigen::Index rank = 0;
+  Eigen::MatrixXd basis;  // cols x (cols - rank), orthonormal (only when asked for)
+};
+
+// Rank and null space of A by SuiteSparseQR, made robust. The multifrontal QR detects rank by
+// Heath's heuristic, which can keep a pivot column whose R_p is nevertheless numerically
+// singular (seen: a singular value 7e-16 beside 0.7 went unnoticed). So the triangular R_p is
+// checked by inverse subspace iteration, X <- R_p^{-1} R_p^{-T} X, which converges to its
+// smallest right singular vectors in a few steps when there is a gap; every one whose
+// singular value is at most the tolerance is one more null vector (x_p, 0) of R E^T.
+QrNullSpace qr_null_space(const Eigen::SparseMatrix<double>& A, double tolerance, bool want_basis) {
+  QrNullSpace out;
   const Eigen::Index n = A.cols();
-  if (A.rows() == 0 || A.nonZeros() == 0) return Eigen::MatrixXd::Identity(n, n);
+  if (A.rows() == 0 || A.nonZeros() == 0) {
+    if (want_basis) out.basis = Eigen::MatrixXd::Identity(n, n);
+    return out;
+  }
+  const double tol = tolerance >= 0.0 ? tolerance : default_sparse_tolerance(A);
   Eigen::SPQR<SpqrMatrix> qr;
-  factor(qr, A, tolerance);
-  const Eigen::Index rank = qr.rank();
+  factor(qr, A, tol);
+  const Eigen::Index claimed = qr.rank();
   const SpqrMatrix R = qr.matrixR();
   const auto E = qr.colsPermutation().indices();
   // Walk the columns of R: a column whose lowest nonzero reaches the next row is a pivot (live)
@@ -56,44 +67,128 @@ Eigen::MatrixXd sparse_null_space(const Eigen::SparseMatrix<double>& A, double t
   for (Eigen::Index c = 0; c < R.cols(); ++c) {
     Eigen::Index lowest = -1;
     for (SpqrMatrix::InnerIterator it(R, c); it; ++it) {
-      if (it.row() < rank && it.value() != 0.0) lowest = std::max<Eigen::Index>(lowest, it.row());
+      if (it.row() < claimed && it.value() != 0.0) {
+        lowest = std::max<Eigen::Index>(lowest, it.row());
+      }
     }
-    if (row < rank && lowest == row) {
+    if (row < claimed && lowest == row) {
       pivots.push_back(c);
       ++row;
     } else {
       free_columns.push_back(c);
     }
   }
-  SEXTANT_DEMAND(static_cast<Eigen::Index>(pivots.size()) == rank);
-  const Eigen::Index k = static_cast<Eigen::Index>(free_columns.size());
-  if (k == 0) return Eigen::MatrixXd(n, 0);
-  // R_p (rank x rank, upper triangular) and the free columns R_f (rank x k).
-  std::vector<Eigen::Triplet<double>> triplets;
-  Eigen::MatrixXd Rf = Eigen::MatrixXd::Zero(rank, k);
+  SEXTANT_DEMAND(static_cast<Eigen::Index>(pivots.size()) == claimed);
+  const Eigen::Index r = claimed;
   std::vector<Eigen::Index> pivot_slot(R.cols(), -1);
-  for (Eigen::Index s = 0; s < rank; ++s) pivot_slot[pivots[s]] = s;
+  for (Eigen::Index s = 0; s < r; ++s) pivot_slot[pivots[s]] = s;
+  std::vector<Eigen::Triplet<double>> triplets;
   for (Eigen::Index c = 0; c < R.cols(); ++c) {
+    if (pivot_slot[c] < 0) continue;
     for (SpqrMatrix::InnerIterator it(R, c); it; ++it) {
-      if (it.row() >= rank) continue;
-      if (pivot_slot[c] >= 0) triplets.emplace_back(it.row(), pivot_slot[c], it.value());
+      if (it.row() < r) triplets.emplace_back(it.row(), pivot_slot[c], it.value());
     }
   }
-  for (Eigen::Index f = 0; f < k; ++f) {
-    for (SpqrMatrix::InnerIterator it(R, free_columns[f]); it; ++it) {
-      if (it.row() < rank) Rf(it.row(), f) = it.value();
-    }
-  }
-  Eigen::SparseMatrix<double> Rp(rank, rank);
+  Eigen::SparseMatrix<double> Rp(r, r);
   Rp.setFromTriplets(triplets.begin(), triplets.end());
-  const Eigen::MatrixXd X = Rp.triangularView<Eigen::Upper>().solve(-Rf);
+  const Eigen::SparseMatrix<double> RpT = Rp.transpose();
+
+  // Missed null vectors of R_p.
+  Eigen::MatrixXd missed(r, 0);
+  if (r > 0) {
+    std::mt19937 rng(7);
+    std::normal_distribution<double> normal;
+    Eigen::Index block = std::min<Eigen::Index>(r, 4);
+    while (true) {
+      Eigen::MatrixXd X(r, block);
+      for (Eigen::Index i = 0; i < X.size(); ++i) X.data()[i] = normal(rng);
+      for (int it = 0; it < 6; ++it) {
+        X = RpT.triangularView<Eigen::Lower>().solve(X);
+        X = Rp.triangularView<Eigen::Upper>().solve(X);
+        Eigen::HouseholderQR<Eigen::MatrixXd> orth(X);
+        X = orth.householderQ() * Eigen::MatrixXd::Identity(r, block);
+      }
+      const Eigen::MatrixXd S = Rp * X;
+      Eigen::JacobiSVD<Eigen::MatrixXd> svd(S, Eigen::ComputeThinV);
+      const Eigen::VectorXd& sigma = svd.singularValues();  // descending
+      Eigen::Index count = 0;
+      while (count < sigma.size() && sigma(sigma.size() - 1 - count) <= tol) ++count;
+      if (count < block || block == r) {
+        missed = X * svd.matrixV().rightCols(count);
+        break;
+      }
+      block = std::min<Eigen::Index>(r, 2 * block);
+    }
+  }
+  out.rank = r - missed.cols();
+  if (!want_basis) return out;
+  if (missed.cols() > 0) {
+    // Solving with the numerically singular R_p would swamp the null vectors in rounding
+    // error. Declare the pivot columns that carry the missed null vectors free (column-pivoted
+    // QR of the missed vectors picks them), factor the remaining live columns again (now of
+    // full rank) and complete each free column by least squares on them.
+    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> select(missed.transpose());
+    std::vector<bool> moved(r, false);
+    for (Eigen::Index q = 0; q < missed.cols(); ++q) {
+      moved[select.colsPermutation().indices()(q)] = true;
+    }
+    std::vector<Eigen::Index> live;
+    for (Eigen::Index s = 0; s < r; ++s) {
+      (moved[s] ? free_columns : live).push_back(pivots[s]);
+    }
+    std::vector<Eigen::Triplet<double>> live_triplets;
+    for (size_t c = 0; c < live.size(); ++c) {
+      for (Eigen::SparseMatrix<double>::InnerIterator it(A, E(live[c])); it; ++it) {
+        live_triplets.emplace_back(it.row(), static_cast<Eigen::Index>(c), it.value());
+      }
+    }
+    Eigen::SparseMatrix<double> A_live(A.rows(), static_cast<Eigen::Index>(live.size()));
+    A_live.setFromTriplets(live_triplets.begin(), live_triplets.end());
+    Eigen::SPQR<SpqrMatrix> qr_live;
+    factor(qr_live, A_live, tol);
+    Eigen::MatrixXd N = Eigen::MatrixXd::Zero(n, static_cast<Eigen::Index>(free_columns.size()));
+    for (size_t f = 0; f < free_columns.size(); ++f) {
+      const Eigen::VectorXd b = -Eigen::VectorXd(A.col(E(free_columns[f])));
+      const Eigen::VectorXd x = qr_live.solve(b);
+      for (size_t c = 0; c < live.size(); ++c) N(E(live[c]), f) = x(c);
+      N(E(free_columns[f]), f) = 1.0;
+    }
+    Eigen::HouseholderQR<Eigen::MatrixXd> orth(N);
+    out.basis = orth.householderQ() * Eigen::MatrixXd::Identity(n, N.cols());
+    return out;
+  }
+  const Eigen::Index k = static_cast<Eigen::Index>(free_columns.size());
+  if (k == 0) {
+    out.basis = Eigen::MatrixXd(n, 0);
+    return out;
+  }
   Eigen::MatrixXd N = Eigen::MatrixXd::Zero(n, k);
-  for (Eigen::Index f = 0; f < k; ++f) {
-    for (Eigen::Index s = 0; s < rank; ++s) N(E(pivots[s]), f) = X(s, f);
-    N(E(free_columns[f]), f) = 1.0;
+  {
+    Eigen::MatrixXd Rf = Eigen::MatrixXd::Zero(r, k);
+    for (Eigen::Index f = 0; f < k; ++f) {
+      for (SpqrMatrix::InnerIterator it(R, free_columns[f]); it; ++it) {
+        if (it.row() < r) Rf(it.row(), f) = it.value();
+      }
+    }
+    const Eigen::MatrixXd X = Rp.triangularView<Eigen::Upper>().solve(-Rf);
+    for (Eigen::Index f = 0; f < k; ++f) {
+      for (Eigen::Index s = 0; s < r; ++s) N(E(pivots[s]), f) = X(s, f);
+      N(E(free_columns[f]), f) = 1.0;
+    }
   }
   Eigen::HouseholderQR<Eigen::MatrixXd> orth(N);
-  return orth.householderQ() * Eigen::MatrixXd::Identity(n, k);
+  out.basis = orth.householderQ() * Eigen::MatrixXd::Identity(n, k);
+  return out;
+}
+
+}  // namespace
+
+int sparse_rank(const Eigen::SparseMatrix<double>& A, double tolerance) {
+  return static_cast<int>(qr_null_space(A, tolerance, false).rank);
+}
+
+Eigen::MatrixXd sparse_null_space(const Eigen::SparseMatrix<double>& A, double tolerance) {
+  return qr_null_space(A, tolerance, true).basis;
 }
 
 RigidityReport analyze_rigidity_sparse(const Graph& graph,

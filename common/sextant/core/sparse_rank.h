@@ -20,7 +20,8 @@ int sparse_rank(const Eigen::SparseMatrix<double>& A, double tolerance = -1.0);
 
 /// An orthonormal basis (cols x k) of the null space of A by sparse QR: with A E = Q R and R in
 /// (squeezed) upper-trapezoidal form, each free column f of R gives the null vector
-/// E [-R_p^{-1} R_f; e_f]; the k vectors are then orthonormalised (dense, cols x k).
+/// E [-R_p^{-1} R_f; e_f]; null vectors of a numerically singular R_p that the QR's rank
+/// heuristic kept are added by inverse iteration; the k vectors are orthonormalised (dense).
 Eigen::MatrixXd sparse_null_space(const Eigen::SparseMatrix<double>& A, double tolerance = -1.0);
 
 /// Rank test of Zhao & Zelazo Thm 4 and the global test of Thm 2 with the sparse bearing
