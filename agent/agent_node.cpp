@@ -159,7 +159,13 @@ void AgentNode::publish_status(msg::AgentState state, const std::string& message
 
 int AgentNode::run(const std::atomic<bool>& stop) {
   bool ready = false;
+  auto asserted = std::chrono::steady_clock::now();
   while (!stop) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - asserted > std::chrono::duration<double>(dds::kAgentLeaseSeconds / 10.0)) {
+      status_writer_->get()->assert_liveliness();
+      asserted = now;
+    }
     bool have_spec = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);

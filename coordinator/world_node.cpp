@@ -177,8 +177,10 @@ void WorldNode::on_liveliness(const eprosima::fastdds::dds::LivelinessChangedSta
   const auto it = status_writer_agent_.find(status.last_publication_handle);
   if (it == status_writer_agent_.end()) return;  // not yet heard of: no sample, not ready
   AgentSlot& slot = agents_[it->second];
-  const bool lost = status.not_alive_count_change > 0 ||
-                    (status.alive_count_change < 0 && status.not_alive_count_change == 0);
+  // Lost: the writer's lease expired (alive -> not alive) or it left while alive. Back: it
+  // became alive again. A writer removed after it was already not alive changes nothing.
+  const bool lost = status.not_alive_count_change > 0 || status.alive_count_change < 0;
+  const bool back = status.alive_count_change > 0;
   if (lost && slot.ready && slot.alive) {
     slot.alive = false;
     slot.lost_reported = true;
@@ -187,7 +189,7 @@ void WorldNode::on_liveliness(const eprosima::fastdds::dds::LivelinessChangedSta
     spdlog::warn("world: agent {} lost (liveliness lease of {} s expired)", it->second,
                  dds::kAgentLeaseSeconds);
     changed_.notify_all();
-  } else if (!lost && slot.ready && !slot.alive) {
+  } else if (back && !lost && slot.ready && !slot.alive) {
     slot.alive = true;
     queue_event({{"event", "agent_back"}, {"agent", it->second}, {"reason", "liveliness"}});
     changed_.notify_all();
@@ -333,6 +335,7 @@ int WorldNode::run(const std::atomic<bool>& stop) {
 }
 
 int WorldNode::run_lockstep(const std::atomic<bool>& stop) {
+  flush_events();
   const auto t0 = Clock::now();
   // The loop of core/simulator.cpp simulate(), with command_all done over DDS.
   recorder_.observe(0, 0.0, world_.state(), 0 == steps_);
@@ -386,6 +389,7 @@ int WorldNode::run_realtime(const std::atomic<bool>& stop) {
   auto sent_at = [&](long step) -> Clock::time_point& { return sent[step % sent.size()]; };
   std::uint64_t overruns = 0;
 
+  flush_events();
   const auto t0 = Clock::now();
   recorder_.observe(0, 0.0, world_.state(), 0 == steps_);
   publish_telemetry(true, false);
@@ -464,6 +468,7 @@ int WorldNode::run_realtime(const std::atomic<bool>& stop) {
 
 nlohmann::json WorldNode::finish(long steps, bool diverged, bool interrupted) {
   flush_events();
+  if (interrupted) recorder_.event({{"event", "interrupted"}, {"step", steps}}, world_.time());
   publish_telemetry(true, true);
   nlohmann::json per_agent = nlohmann::json::array();
   nlohmann::json lost = nlohmann::json::array();

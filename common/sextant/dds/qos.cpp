@@ -59,7 +59,9 @@ dds::DataWriterQos writer_qos(TopicKind topic, Mode mode) {
   qos.reliable_writer_qos().times.heartbeatPeriod = seconds(kHeartbeatSeconds);
   qos.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
   if (topic == TopicKind::kStatus) {
-    qos.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
+    // Asserted by the agent's own main loop (AgentNode::run), so that a hung agent is lost
+    // as surely as a dead one.
+    qos.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
     qos.liveliness().lease_duration = seconds(kAgentLeaseSeconds);
     qos.liveliness().announcement_period = seconds(kAgentLeaseSeconds / 4.0);
   }
@@ -71,7 +73,7 @@ dds::DataReaderQos reader_qos(TopicKind topic, Mode mode) {
   common(qos, topic, mode);
   if (topic == TopicKind::kTelemetry) qos.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
   if (topic == TopicKind::kStatus) {
-    qos.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
+    qos.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
     qos.liveliness().lease_duration = seconds(kAgentLeaseSeconds);
   }
   return qos;

@@ -6,7 +6,7 @@
 // | formation_spec | RELIABLE               | TRANSIENT_LOCAL | KEEP_LAST 1/agent |
 // | sensing/<i>    | lockstep RELIABLE, realtime BEST_EFFORT | VOLATILE | KEEP_LAST 1 |
 // | command        | lockstep RELIABLE, realtime BEST_EFFORT | VOLATILE | KEEP_LAST 1/agent |
-// | agent_status   | RELIABLE, liveliness AUTOMATIC lease 1 s | TRANSIENT_LOCAL | KEEP_LAST 1/agent |
+// | agent_status   | RELIABLE, liveliness MANUAL_BY_TOPIC lease 1 s | TRANSIENT_LOCAL | KEEP_LAST 1/agent |
 // | telemetry      | writer RELIABLE (readers may be BEST_EFFORT) | VOLATILE | KEEP_LAST 1 |
 //
 // Reliable writers send heartbeats every 20 ms (the 3 s default is far too slow for a control
@@ -21,7 +21,8 @@ namespace sextant::dds {
 
 enum class TopicKind { kFormationSpec, kSensing, kCommand, kStatus, kTelemetry };
 
-/// Liveliness lease of every agent's status writer: an agent silent this long is lost.
+/// Liveliness lease of every agent's status writer: an agent silent this long is lost. The
+/// agent asserts it every kAgentLeaseSeconds / 10.
 constexpr double kAgentLeaseSeconds = 1.0;
 /// Heartbeat period of reliable writers.
 constexpr double kHeartbeatSeconds = 0.020;
