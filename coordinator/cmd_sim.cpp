@@ -37,6 +37,9 @@ void add_sim(CLI::App& app, Context& context) {
         options->out.empty() ? default_out_dir(options->scenario, "sim") : options->out;
     RunRecorder recorder(scenario, out, "sim");
     const long steps = scenario.steps();
+    recorder.event({{"event", "start"}, {"mode", "sim"}, {"agents", scenario.agents()},
+                    {"steps", steps}},
+                   0.0);
     const long report_every = std::max(1L, steps / 10);
     const SimulationResult result =
         simulate(scenario, [&](long step, double t, const WorldState& state) {
@@ -54,6 +57,7 @@ void add_sim(CLI::App& app, Context& context) {
       recorder.event({{"event", "diverged"}, {"step", result.steps}},
                      result.steps * scenario.dt);
     }
+    recorder.event({{"event", "end"}, {"steps", result.steps}}, result.steps * scenario.dt);
     const nlohmann::json summary =
         recorder.finish(result.final_state, result.steps, {{"diverged", result.diverged}});
     if (!options->no_plot) draw_run(out, options->scenario);

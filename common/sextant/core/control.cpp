@@ -48,7 +48,7 @@ Twist evaluate_law(Law law, const std::vector<NeighbourMeasurement>& measurement
   const Eigen::VectorXd v_W = law_global(g_W, targets, gains.position);
   Twist twist;
   twist.v = R_W_B.transpose() * v_W;  // body-frame command of the world-frame law (8)
-  twist.w = Eigen::VectorXd::Zero(R_W_B.rows() == 3 ? 3 : 1);
+  // w stays empty: law (8) has no attitude control (any d >= 2).
   return twist;
 }
 

@@ -53,7 +53,7 @@ Twist law_frameless(const std::vector<NeighbourMeasurement>& measurements,
 
 /// Evaluates the agent's law: for kFrameless, law (19) on the measurements; for kGlobal,
 /// law (8) on the bearings rotated by the agent's compass R_W_B (its known attitude in the
-/// global frame), answering in the body frame with w = 0.
+/// global frame), answering in the body frame with w empty (no attitude control).
 Twist evaluate_law(Law law, const std::vector<NeighbourMeasurement>& measurements,
                    const std::vector<TargetBearing>& targets, const Gains& gains,
                    const Eigen::Ref<const Eigen::MatrixXd>& R_W_B);

@@ -95,7 +95,9 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& out_dir,
 void RunRecorder::write_rows(double t, const WorldState& state) {
   const int d = state.dimension();
   for (int i = 0; i < state.agents(); ++i) {
-    const Eigen::Vector4d q = quaternion_from_rotation(lift_to_3d(state.orientations[i]));
+    // Dimensions above 3 (law (8) only, attitudes constant) keep the first three coordinates.
+    const Eigen::Vector4d q = d <= 3 ? quaternion_from_rotation(lift_to_3d(state.orientations[i]))
+                                     : Eigen::Vector4d(1.0, 0.0, 0.0, 0.0);
     trajectory_ << t << ',' << i << ',' << state.positions(0, i) << ',' << state.positions(1, i)
                 << ',' << (d >= 3 ? state.positions(2, i) : 0.0) << ',' << q(0) << ',' << q(1)
                 << ',' << q(2) << ',' << q(3) << '\n';

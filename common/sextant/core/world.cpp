@@ -1,6 +1,7 @@
 #include "sextant/core/world.h"
 
 #include "sextant/core/error.h"
+#include "sextant/core/geometry.h"
 #include "sextant/core/noise.h"
 
 namespace sextant {
@@ -42,7 +43,7 @@ Twist AgentController::command(const std::vector<NeighbourMeasurement>& measurem
   Twist twist;
   if (used.empty()) {  // nothing sensed: hold still
     twist.v = Eigen::VectorXd::Zero(spec_.dimension);
-    twist.w = Eigen::VectorXd::Zero(spec_.dimension == 3 ? 3 : 1);
+    if (spec_.law == Law::kFrameless) twist.w = Eigen::VectorXd::Zero(twist_dimension(spec_.dimension));
     return twist;
   }
   return evaluate_law(spec_.law, used, targets, spec_.gains, R_W_B);
