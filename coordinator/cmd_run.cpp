@@ -40,6 +40,7 @@ struct RunOptions {
   bool allow_flexible = false;
   bool no_plot = false;
   bool quiet = false;
+  bool record_commands = false;
 };
 
 std::uint64_t new_run_id() {
@@ -89,6 +90,7 @@ int supervise(const RunOptions& options, const Scenario& scenario, int domain,
     world_args.insert(world_args.end(), common.begin(), common.end());
     if (!options.mode.empty()) world_args.insert(world_args.end(), {"--mode", options.mode});
     if (options.quiet) world_args.push_back("--quiet");
+    if (options.record_commands) world_args.push_back("--record-commands");
     const pid_t world = children.spawn("world", world_args);
     std::vector<pid_t> agents;
     for (int i = 0; i < scenario.agents() && g_interrupts == 0; ++i) {
@@ -173,6 +175,8 @@ void add_run(CLI::App& app, Context& context) {
                 "Run even if the target formation is not infinitesimally bearing rigid");
   run->add_flag("--no-plot", options->no_plot, "Do not draw run.png");
   run->add_flag("--quiet", options->quiet, "Print only the final summary line");
+  run->add_flag("--record-commands", options->record_commands,
+                "Also write every applied body-frame command to DIR/commands.csv");
   run->callback([options, &context] {
     Scenario scenario = load_scenario(options->scenario);
     require_rigid_target(scenario.formation, options->allow_flexible);

@@ -37,6 +37,8 @@ int main(int argc, char** argv) {
   app.add_option("--profile-file", options.participant.profile_file, "Fast DDS XML profile file");
   app.add_option("--profile", options.participant.profile, "Participant profile name");
   app.add_flag("--quiet", options.quiet, "No progress lines");
+  app.add_flag("--record-commands", options.record_commands,
+               "Write every applied body-frame command to OUT/commands.csv");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::from_str(log_level));

@@ -3,7 +3,9 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <iomanip>
 #include <iostream>
+#include <sstream>
 #include <thread>
 
 #include "sextant/core/error.h"
@@ -44,6 +46,10 @@ WorldNode::WorldNode(const Scenario& scenario, const WorldOptions& options)
       agents_(static_cast<size_t>(scenario.agents())) {
   started_ = Clock::now();
   const Mode mode = scenario.runtime.mode;
+  if (options.record_commands) {
+    commands_csv_.open(options.out_dir + "/commands.csv");
+    commands_csv_ << "step,stage,agent,v_B,w_B\n" << std::setprecision(17);
+  }
   // Readers first, so that no READY status or early command is missed.
   status_reader_ = std::make_unique<StatusReader>(
       participant_, dds::kStatusTopic, dds::reader_qos(dds::TopicKind::kStatus, mode),
@@ -267,7 +273,7 @@ std::vector<Twist> WorldNode::exchange(const WorldModel& model, long step, int s
   for (size_t i = 0; i < agents_.size(); ++i) {
     AgentSlot& s = agents_[i];
     if (answered(s)) {
-      commands[i] = s.twist;
+      commands[i] = s.twist;  // exactly the doubles AgentController::command returned
     } else if (live(s) && s.responsive && !stop) {
       s.responsive = false;  // do not wait for it again until it answers
       ++s.deadline_missed;
@@ -279,7 +285,23 @@ std::vector<Twist> WorldNode::exchange(const WorldModel& model, long step, int s
       ++s.missing;
     }
   }
+  lock.unlock();
+  record_commands(step, stage, commands);
   return commands;
+}
+
+void WorldNode::record_commands(long step, int stage, const std::vector<Twist>& commands) {
+  if (!commands_csv_.is_open()) return;
+  auto join = [](const Eigen::VectorXd& x) {
+    std::ostringstream out;
+    out << std::setprecision(17);
+    for (Eigen::Index k = 0; k < x.size(); ++k) out << (k ? " " : "") << x(k);
+    return out.str();
+  };
+  for (size_t i = 0; i < commands.size(); ++i) {
+    commands_csv_ << step << ',' << stage << ',' << i << ',' << join(commands[i].v) << ','
+                  << join(commands[i].w) << '\n';
+  }
 }
 
 void WorldNode::publish_telemetry(bool force, bool finished) {
@@ -427,6 +449,7 @@ int WorldNode::run_realtime(const std::atomic<bool>& stop) {
         commands[i] = s.twist;
       }
     }
+    record_commands(k, 0, commands);
     world_.advance(commands);
     steps = k + 1;
     if (!healthy(world_.state())) {

@@ -13,6 +13,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <fstream>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -41,6 +42,8 @@ struct WorldOptions {
   /// Wall-clock time (ns since the epoch) the launcher started; for the start-up time.
   std::int64_t launch_time_ns = 0;
   bool quiet = false;
+  /// Write every applied body-frame command to OUT/commands.csv (step,stage,agent,v..,w..).
+  bool record_commands = false;
 };
 
 class WorldNode {
@@ -123,6 +126,8 @@ class WorldNode {
 
   Clock::time_point started_;
   Clock::time_point last_telemetry_;
+  std::ofstream commands_csv_;
+  void record_commands(long step, int stage, const std::vector<Twist>& commands);
   double startup_s_ = 0.0;
   double wall_s_ = 0.0;
 };

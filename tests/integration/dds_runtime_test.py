@@ -1,0 +1,374 @@
+#!/usr/bin/env python3
+"""Multi-process tests of the distributed runtime (`sextant run`, issue 4).
+
+Each case runs the real binaries (the world and one process per agent) on its own DDS domain,
+confined to loopback by the default profile, so that cases run in parallel (ctest -j2). Every
+case also checks that nothing of its run is left afterwards: no process of the run (found by
+its --domain argument in /proc) and no Fast DDS shared-memory file of the run (the files its
+processes held open while running, and the SHM port files of its domain).
+
+usage: dds_runtime_test.py CASE --sextant BIN --source-dir DIR --domain D --work DIR
+"""
+import argparse
+import json
+import math
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+FIG12 = "deploy/scenarios/fig12_frameless_3d.yaml"
+SHM = "/dev/shm"
+
+
+class Failure(Exception):
+    pass
+
+
+def check(condition, message):
+    if not condition:
+        raise Failure(message)
+
+
+# --- processes and shared memory of one run ---------------------------------------------
+
+def run_processes(domain):
+    """pid -> argv of every sextant-world / sextant-agent process serving `domain`."""
+    found = {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/cmdline", "rb") as f:
+                argv = [a.decode(errors="replace") for a in f.read().split(b"\0") if a]
+        except OSError:
+            continue
+        if not argv or os.path.basename(argv[0]) not in ("sextant-world", "sextant-agent"):
+            continue
+        for k in range(len(argv) - 1):
+            if argv[k] == "--domain" and argv[k + 1] == str(domain):
+                found[int(entry)] = argv
+    return found
+
+
+def port_of_domain(name, domain):
+    m = re.match(r"^(?:sem\.)?fastrtps_port(\d+)", name)
+    if not m:
+        return False
+    base = 7400 + 250 * domain
+    return base <= int(m.group(1)) < base + 250
+
+
+class RunWatcher(threading.Thread):
+    """Polls the run's processes: which exist, and which /dev/shm files they hold open."""
+
+    def __init__(self, domain):
+        super().__init__(daemon=True)
+        self.domain = domain
+        self.pids = {}
+        self.shm = set()
+        self.done = threading.Event()
+
+    def run(self):
+        while not self.done.is_set():
+            for pid, argv in run_processes(self.domain).items():
+                self.pids[pid] = argv
+                try:
+                    for fd in os.listdir(f"/proc/{pid}/fd"):
+                        target = os.readlink(f"/proc/{pid}/fd/{fd}")
+                        if target.startswith(SHM + "/"):
+                            self.shm.add(os.path.basename(target))
+                except OSError:
+                    pass
+            time.sleep(0.05)
+
+    def stop(self):
+        self.done.set()
+        self.join()
+
+
+def segment_files(name):
+    """A segment's lock file fastrtps_<16 hex>_el names its segment fastrtps_<16 hex>."""
+    m = re.match(r"^(fastrtps_[0-9a-f]{16})(_el)?$", name)
+    return [m.group(1), m.group(1) + "_el"] if m else [name]
+
+
+def assert_nothing_left(watcher, domain):
+    deadline = time.time() + 5.0
+    while run_processes(domain) and time.time() < deadline:
+        time.sleep(0.1)
+    left = run_processes(domain)
+    check(not left, f"processes of the run left behind: {left}")
+    for pid in watcher.pids:
+        check(not os.path.exists(f"/proc/{pid}") or pid not in run_processes(domain),
+              f"process {pid} of the run still exists")
+    leftovers = []
+    for name in sorted(watcher.shm):
+        leftovers += [f for f in segment_files(name) if os.path.exists(os.path.join(SHM, f))]
+    leftovers += [f for f in os.listdir(SHM) if port_of_domain(f, domain)]
+    check(not leftovers, f"shared-memory files of the run left in {SHM}: {sorted(set(leftovers))}")
+    check(watcher.shm, "the watcher saw no SHM file of the run: the check itself is broken")
+
+
+# --- scenarios ----------------------------------------------------------------------------
+
+def fig12_text(args):
+    with open(os.path.join(args.source_dir, FIG12)) as f:
+        return f.read()
+
+
+def variant(args, name, integration=None, runtime=None, initial=None):
+    """fig12 with other integration / runtime / initial blocks, written into the work dir."""
+    text = fig12_text(args)
+    if integration is not None:
+        text, n = re.subn(r"^integration:.*$", "integration: " + integration, text, flags=re.M)
+        check(n == 1, "fig12 scenario has no one-line integration block")
+    if initial is not None:
+        text, n = re.subn(r"^initial:\n(?:  .*\n)+", initial, text, flags=re.M)
+        check(n == 1, "fig12 scenario has no initial block")
+    if runtime is not None:
+        text += "\nruntime: " + runtime + "\n"
+    path = os.path.join(args.work, name + ".yaml")
+    with open(path, "w") as f:
+        f.write(text)
+    return path
+
+
+def start_run(args, scenario, out, *extra):
+    command = [args.sextant, "run", scenario, "--out", out, "--domain", str(args.domain),
+               "--no-plot", *extra]
+    return subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def finish_run(process, timeout=120):
+    try:
+        output, _ = process.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        process.kill()  # our own child, by its pid
+        output, _ = process.communicate()
+        raise Failure("sextant run timed out:\n" + output)
+    return process.returncode, output
+
+
+def watched_run(args, scenario, out, *extra, expect=0, timeout=120):
+    watcher = RunWatcher(args.domain)
+    watcher.start()
+    process = start_run(args, scenario, out, *extra)
+    code, output = finish_run(process, timeout)
+    watcher.stop()
+    check(code == expect, f"sextant run exited {code}, expected {expect}:\n{output}")
+    assert_nothing_left(watcher, args.domain)
+    return watcher, output
+
+
+def summary(out):
+    with open(os.path.join(out, "summary.json")) as f:
+        return json.load(f)
+
+
+def events(out):
+    with open(os.path.join(out, "events.jsonl")) as f:
+        return [json.loads(line) for line in f if line.strip()]
+
+
+def wait_for_event(out, name, timeout=30.0):
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        try:
+            if any(e.get("event") == name for e in events(out)):
+                return
+        except (OSError, ValueError):
+            pass
+        time.sleep(0.05)
+    raise Failure(f"no {name} event in {out}/events.jsonl within {timeout} s")
+
+
+def sim(args, scenario, out):
+    result = subprocess.run([args.sextant, "sim", scenario, "--out", out, "--no-plot", "--quiet"],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    check(result.returncode == 0, "sextant sim failed:\n" + result.stdout)
+
+
+# --- cases --------------------------------------------------------------------------------
+
+def case_lockstep_equals_sim(args):
+    """Fig. 12, 8 agent processes, lockstep: converges, and trajectory.csv equals `sim`'s."""
+    scenario = os.path.join(args.source_dir, FIG12)
+    run_out, sim_out = os.path.join(args.work, "run"), os.path.join(args.work, "sim")
+    watcher, _ = watched_run(args, scenario, run_out)
+    sim(args, scenario, sim_out)
+    s = summary(run_out)
+    check(s["converged"], f"lockstep run did not converge: {s}")
+    check(s["mode"] == "lockstep" and s["agents"] == 8 and s["agents_lost"] == [], str(s))
+    with open(os.path.join(run_out, "trajectory.csv"), "rb") as a, \
+            open(os.path.join(sim_out, "trajectory.csv"), "rb") as b:
+        check(a.read() == b.read(), "trajectory.csv of `run` differs from `sim`'s")
+    # Each agent is its own process: 8 distinct agent pids, ids 0..7, none the world.
+    agents = {pid: argv for pid, argv in watcher.pids.items()
+              if os.path.basename(argv[0]) == "sextant-agent"}
+    worlds = [pid for pid, argv in watcher.pids.items()
+              if os.path.basename(argv[0]) == "sextant-world"]
+    ids = sorted(int(argv[argv.index("--agent") + 1]) for argv in agents.values())
+    check(ids == list(range(8)), f"agent processes seen: {ids}")
+    check(len(worlds) == 1 and worlds[0] not in agents, f"world processes seen: {worlds}")
+    check(all(e["commands"] == 3000 for e in events(run_out)[-1]["agents"]),
+          "every agent answers every step")
+
+
+def case_realtime_converges(args):
+    """Fig. 12 on the wall clock (500 Hz, dt 0.01): converges within tolerance."""
+    scenario = variant(args, "realtime", runtime="{mode: realtime, rate_hz: 500, "
+                                                 "max_command_age_s: 0.05}")
+    out = os.path.join(args.work, "run")
+    watched_run(args, scenario, out)
+    s = summary(out)
+    check(s["mode"] == "realtime", str(s))
+    check(s["final_bearing_error"] < 5e-3 and s["final_sync_error"] < 1e-3,
+          f"realtime run did not converge within tolerance: {s}")
+    totals = [e for e in events(out) if e.get("event") == "command_totals"]
+    check(len(totals) == 1, "command totals recorded in events.jsonl")
+    applied = sum(a["commands"] for a in totals[0]["agents"])
+    check(applied > 0.9 * 8 * 3000, f"agents answered only {applied} of 24000 samples")
+
+
+def quaternion_product(a, b):
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return [aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw]
+
+
+def rotate(q, p):
+    w, x, y, z = q
+    r = [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+         [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+         [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
+    return [sum(r[i][k] * p[k] for k in range(3)) for i in range(3)]
+
+
+def case_frame_rotation(args):
+    """Rotating the world frame of a scenario changes no body-frame command: the agents
+    cannot see the world frame (law (19) uses g_ij^b = Q_i^T g_ij and Q_i^T Q_j only)."""
+    short = variant(args, "short", integration="{dt: 0.01, duration: 1.0}")
+    initial_out = os.path.join(args.work, "initial")
+    sim(args, short, initial_out)
+    with open(os.path.join(initial_out, "trajectory.csv")) as f:
+        rows = [line.strip().split(",") for line in f.readlines()[1:9]]
+    positions = [[float(v) for v in row[2:5]] for row in rows]
+    quaternions = [[float(v) for v in row[5:9]] for row in rows]
+    axis = [1.0, -2.0, 0.5]
+    norm = math.sqrt(sum(a * a for a in axis))
+    angle = 2.1
+    q_R = [math.cos(angle / 2)] + [math.sin(angle / 2) * a / norm for a in axis]
+
+    def initial_block(transform):
+        ps = [rotate(q_R, p) if transform else p for p in positions]
+        qs = [quaternion_product(q_R, q) if transform else q for q in quaternions]
+        fmt = lambda v: "[" + ", ".join(repr(x) for x in v) + "]"
+        return ("initial:\n  positions: [" + ", ".join(fmt(p) for p in ps) + "]\n"
+                "  orientations: [" + ", ".join(fmt(q) for q in qs) + "]\n")
+
+    commands = {}
+    for name, transform in (("plain", False), ("rotated", True)):
+        scenario = variant(args, name, integration="{dt: 0.01, duration: 1.0}",
+                           initial=initial_block(transform))
+        out = os.path.join(args.work, name)
+        watched_run(args, scenario, out, "--record-commands")
+        with open(os.path.join(out, "commands.csv")) as f:
+            commands[name] = [line.strip().split(",") for line in f.readlines()[1:]]
+        with open(os.path.join(out, "trajectory.csv")) as f:
+            commands[name + "_first"] = f.readlines()[1]
+    check(len(commands["plain"]) == 8 * 100, f"{len(commands['plain'])} commands recorded")
+    check(commands["plain_first"] != commands["rotated_first"], "the world frame was rotated")
+    worst = 0.0
+    for a, b in zip(commands["plain"], commands["rotated"]):
+        check(a[:3] == b[:3], f"command rows differ in step/agent: {a[:3]} vs {b[:3]}")
+        va = [float(x) for x in (a[3] + " " + a[4]).split()]
+        vb = [float(x) for x in (b[3] + " " + b[4]).split()]
+        check(len(va) == 6 and len(vb) == 6, f"v_B and w_B have 3 numbers each: {a}")
+        worst = max(worst, max(abs(x - y) for x, y in zip(va, vb)))
+    # Equal up to the rounding of the rotated initial state (a few ulps, grown over 100 steps).
+    check(worst < 1e-9, f"body-frame commands changed under a world rotation by {worst}")
+    print(f"largest body-frame command difference under rotation: {worst:.3g}")
+
+
+def case_sigint(args):
+    """Ctrl-C during a run: outputs closed (interrupted), exit 1, nothing of the run left."""
+    out = os.path.join(args.work, "run")
+    watcher = RunWatcher(args.domain)
+    watcher.start()
+    process = start_run(args, os.path.join(args.source_dir, FIG12), out)
+    wait_for_event(out, "all_matched")
+    time.sleep(0.5)
+    process.send_signal(signal.SIGINT)  # our own child, by its pid
+    code, output = finish_run(process, timeout=30)
+    watcher.stop()
+    check(code == 1, f"interrupted run exited {code}, expected 1:\n{output}")
+    s = summary(out)
+    check(s["interrupted"] and 0 < s["steps"] < 3000, f"summary after Ctrl-C: {s}")
+    check(any(e.get("event") == "interrupted" for e in events(out)), "interrupted event")
+    assert_nothing_left(watcher, args.domain)
+
+
+def case_agent_crash(args):
+    """An agent killed (SIGKILL) mid-run: the world notices by liveliness, finishes without it,
+    exits 1 (an agent lost for good), and the dead agent's SHM files are cleaned too."""
+    scenario = variant(args, "crash", integration="{dt: 0.01, duration: 8.0}")
+    out = os.path.join(args.work, "run")
+    watcher = RunWatcher(args.domain)
+    watcher.start()
+    process = start_run(args, scenario, out)
+    wait_for_event(out, "all_matched")
+    time.sleep(0.3)
+    victims = [pid for pid, argv in run_processes(args.domain).items()
+               if os.path.basename(argv[0]) == "sextant-agent" and
+               argv[argv.index("--agent") + 1] == "5"]
+    check(len(victims) == 1, f"agent 5 process: {victims}")
+    os.kill(victims[0], signal.SIGKILL)  # a process of our own run, by its pid
+    code, output = finish_run(process, timeout=60)
+    watcher.stop()
+    check(code == 1, f"run with a crashed agent exited {code}, expected 1:\n{output}")
+    s = summary(out)
+    check(s["agents_lost"] == [5] and s["steps"] == 800, f"summary after the crash: {s}")
+    lost = [e for e in events(out) if e.get("event") == "agent_lost"]
+    check(len(lost) == 1 and lost[0]["agent"] == 5, f"agent_lost events: {lost}")
+    assert_nothing_left(watcher, args.domain)
+
+
+CASES = {
+    "lockstep_equals_sim": case_lockstep_equals_sim,
+    "realtime_converges": case_realtime_converges,
+    "frame_rotation": case_frame_rotation,
+    "sigint_cleanup": case_sigint,
+    "agent_crash_cleanup": case_agent_crash,
+}
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("case", choices=sorted(CASES))
+    parser.add_argument("--sextant", required=True)
+    parser.add_argument("--source-dir", required=True)
+    parser.add_argument("--domain", type=int, required=True)
+    parser.add_argument("--work", required=True)
+    args = parser.parse_args()
+    args.work = os.path.join(args.work, args.case)
+    shutil.rmtree(args.work, ignore_errors=True)
+    os.makedirs(args.work)
+    os.environ.pop("SEXTANT_DOMAIN", None)
+    started = time.time()
+    try:
+        CASES[args.case](args)
+    except Failure as e:
+        print(f"FAIL {args.case}: {e}")
+        return 1
+    print(f"PASS {args.case} ({time.time() - started:.1f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
