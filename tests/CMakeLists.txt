@@ -15,3 +15,23 @@ foreach(source ${SEXTANT_CLI_TESTS})
   add_dependencies(${name} sextant)
   target_compile_definitions(${name} PRIVATE SEXTANT_CLI="$<TARGET_FILE:sextant>")
 endforeach()
+
+# Distributed runtime (issue 4): multi-process loopback tests, each case on its own DDS domain
+# (141-147) so that they run in parallel with ctest -j2; plus the sample conversion/rejection
+# test with an in-process agent node.
+if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
+  find_package(Python3 COMPONENTS Interpreter REQUIRED)
+  set(SEXTANT_DDS_CASES lockstep_equals_sim realtime_converges frame_rotation sigint_cleanup
+    agent_crash_cleanup)
+  set(domain 141)
+  foreach(case IN LISTS SEXTANT_DDS_CASES)
+    add_test(NAME dds_runtime.${case}
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/integration/dds_runtime_test.py
+        ${case} --sextant $<TARGET_FILE:sextant> --source-dir ${PROJECT_SOURCE_DIR}
+        --domain ${domain} --work ${CMAKE_CURRENT_BINARY_DIR}/dds_runtime)
+    set_tests_properties(dds_runtime.${case} PROPERTIES LABELS "integration;dds" TIMEOUT 180)
+    math(EXPR domain "${domain} + 1")
+  endforeach()
+  sextant_test(dds_samples_test SOURCES integration/dds_samples_test.cpp
+    LIBS sextant::dds sextant_agent_node LABELS "integration;dds")
+endif()
