@@ -234,12 +234,17 @@ bool WorldNode::wait_until_ready(const std::atomic<bool>& stop) {
 
 void WorldNode::publish_sensing(const WorldModel& model, long step, int stage) {
   const bool global = scenario_.law == Law::kGlobal;
+  // Every sample first, then the writes back to back: the agents start nearly together.
+  std::vector<msg::Sensing> samples;
+  samples.reserve(static_cast<size_t>(scenario_.agents()));
   for (int i = 0; i < scenario_.agents(); ++i) {
     // Exactly the doubles WorldModel::sense produces; the compass only for law (8).
-    const msg::Sensing sample =
-        dds::to_message(i, options_.run, step, stage, model.time(), scenario_.dimension(),
-                        model.sense(i), global ? model.compass(i) : Eigen::MatrixXd());
-    if (!sensing_writers_[i]->write(sample)) {
+    samples.push_back(dds::to_message(i, options_.run, step, stage, model.time(),
+                                      scenario_.dimension(), model.sense(i),
+                                      global ? model.compass(i) : Eigen::MatrixXd()));
+  }
+  for (int i = 0; i < scenario_.agents(); ++i) {
+    if (!sensing_writers_[i]->write(samples[i])) {
       spdlog::warn("world: sensing of agent {} at step {} not written", i, step);
     }
   }
@@ -252,7 +257,9 @@ std::vector<Twist> WorldNode::exchange(const WorldModel& model, long step, int s
     round_step_ = step;
     round_stage_ = stage;
   }
+  const auto t0 = Clock::now();
   publish_sensing(model, step, stage);
+  const auto published = Clock::now();
   const auto deadline =
       Clock::now() + std::chrono::duration_cast<Clock::duration>(
                          std::chrono::duration<double>(scenario_.runtime.step_timeout_s));
@@ -286,6 +293,10 @@ std::vector<Twist> WorldNode::exchange(const WorldModel& model, long step, int s
     }
   }
   lock.unlock();
+  const auto done = Clock::now();
+  exchange_s_ += std::chrono::duration<double>(done - t0).count();
+  publish_s_ += std::chrono::duration<double>(published - t0).count();
+  ++exchanges_;
   record_commands(step, stage, commands);
   return commands;
 }
@@ -521,6 +532,8 @@ nlohmann::json WorldNode::finish(long steps, bool diverged, bool interrupted) {
       {"startup_s", startup_s_},
       {"wall_s", wall_s_},
       {"step_wall_us", steps > 0 ? 1e6 * wall_s_ / static_cast<double>(steps) : 0.0},
+      {"exchange_us", exchanges_ > 0 ? 1e6 * exchange_s_ / static_cast<double>(exchanges_) : 0.0},
+      {"publish_us", exchanges_ > 0 ? 1e6 * publish_s_ / static_cast<double>(exchanges_) : 0.0},
       {"late_commands", late},
       {"stale_commands", stale},
       {"missing_commands", missing},

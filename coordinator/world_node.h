@@ -128,6 +128,10 @@ class WorldNode {
   Clock::time_point last_telemetry_;
   std::ofstream commands_csv_;
   void record_commands(long step, int stage, const std::vector<Twist>& commands);
+  // Lockstep rounds: time from the first sensing write to the last command (mean in summary).
+  double exchange_s_ = 0.0;
+  double publish_s_ = 0.0;
+  long exchanges_ = 0;
   double startup_s_ = 0.0;
   double wall_s_ = 0.0;
 };
