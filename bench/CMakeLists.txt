@@ -2,3 +2,19 @@
 add_executable(sim_bench sim_bench.cpp)
 sextant_warnings(sim_bench)
 target_link_libraries(sim_bench PRIVATE sextant::core benchmark::benchmark)
+
+# Rigidity analysis at scale (docs/performance.md, "Rigidity analysis").
+add_executable(analyze_bench analyze_bench.cpp)
+sextant_warnings(analyze_bench)
+target_link_libraries(analyze_bench PRIVATE sextant::core benchmark::benchmark)
+
+# Distributed runtime (docs/performance.md, "Distributed runtime"): raw Fast DDS round trip
+# between two processes as the baseline, lockstep step time of `sextant run` for N agents.
+if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
+  add_executable(dds_bench dds_bench.cpp)
+  sextant_warnings(dds_bench)
+  target_link_libraries(dds_bench PRIVATE sextant::dds benchmark::benchmark
+    nlohmann_json::nlohmann_json)
+  target_compile_definitions(dds_bench PRIVATE SEXTANT_CLI="$<TARGET_FILE:sextant>")
+  add_dependencies(dds_bench sextant sextant-world sextant-agent)
+endif()
