@@ -66,20 +66,22 @@ int monitor(const MonitorOptions& options) {
 
   std::cout << "monitor: watching DDS domain " << p.domain << " (Ctrl-C to leave)" << std::endl;
   const auto started = std::chrono::steady_clock::now();
+  auto last_sample = started;
   bool seen = false;
   while (!g_monitor_stop) {
     std::this_thread::sleep_for(std::chrono::duration<double>(options.period_s));
     std::lock_guard<std::mutex> lock(mutex);
+    const auto now = std::chrono::steady_clock::now();
     if (!fresh) {
-      if (!seen && options.timeout_s > 0.0 &&
-          std::chrono::steady_clock::now() - started >
-              std::chrono::duration<double>(options.timeout_s)) {
+      if (options.timeout_s > 0.0 &&
+          now - (seen ? last_sample : started) > std::chrono::duration<double>(options.timeout_s)) {
         std::cerr << "monitor: no telemetry within " << options.timeout_s << " s" << std::endl;
         return 1;
       }
       continue;
     }
     fresh = false;
+    last_sample = now;
     seen = true;
     const msg::Telemetry& t = *latest;
     int ready = 0;
@@ -117,7 +119,7 @@ void add_monitor(CLI::App& app, Context& context) {
   cmd->add_option("--period", options->period_s, "Seconds between lines")->check(
       CLI::PositiveNumber);
   cmd->add_option("--timeout", options->timeout_s,
-                  "Give up (exit 1) when no telemetry arrives within this many seconds");
+                  "Give up (exit 1) when no telemetry arrives for this many seconds");
   cmd->add_flag("--poses", options->poses, "Print every agent's true pose too");
   cmd->add_flag("--follow", options->follow, "Keep watching after a run finished");
   cmd->callback([options, &context] {

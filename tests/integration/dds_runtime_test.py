@@ -224,7 +224,24 @@ def case_realtime_converges(args):
     scenario = variant(args, "realtime", runtime="{mode: realtime, rate_hz: 500, "
                                                  "max_command_age_s: 0.05}")
     out = os.path.join(args.work, "run")
-    watched_run(args, scenario, out)
+    # `sextant monitor` watches the run from "another terminal" until it finishes.
+    monitor = subprocess.Popen([args.sextant, "monitor", "--domain", str(args.domain),
+                                "--period", "0.5", "--timeout", "30"],
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        watcher = RunWatcher(args.domain)
+        watcher.start()
+        code, output = finish_run(start_run(args, scenario, out))
+        watcher.stop()
+        monitor_code, monitor_output = finish_run(monitor, timeout=30)
+    finally:
+        if monitor.poll() is None:
+            monitor.kill()  # our own child, by its pid
+            monitor.wait()
+    check(code == 0, f"sextant run exited {code}:\n{output}")
+    check(monitor_code == 0 and "the run finished" in monitor_output
+          and "bearing error" in monitor_output, "monitor output:\n" + monitor_output)
+    assert_nothing_left(watcher, args.domain)
     s = summary(out)
     check(s["mode"] == "realtime", str(s))
     check(s["final_bearing_error"] < 5e-3 and s["final_sync_error"] < 1e-3,
