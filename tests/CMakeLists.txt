@@ -33,5 +33,5 @@ if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
     math(EXPR domain "${domain} + 1")
   endforeach()
   sextant_test(dds_samples_test SOURCES integration/dds_samples_test.cpp
-    LIBS sextant::dds sextant_agent_node LABELS "integration;dds")
+    LIBS sextant::dds sextant_agent_node LABELS dds)
 endif()
