@@ -16,7 +16,7 @@ namespace sextant {
 struct AnalysisOptions {
   EnforcementOptions enforcement;  // enforcement.components is used for the components too
   bool suggest = true;
-  int dense_rank_limit = 600;      // dense SVD rank test while d n <= this, sparse QR above
+  int dense_rank_limit = 120;      // dense SVD rank tests (incl. R^K) while d n <= this
   int suggest_agent_limit = 5000;  // no suggestions beyond (the greedy is quadratic in k_L)
 };
 

@@ -200,7 +200,9 @@ RigidityReport analyze_rigidity_sparse(const Graph& graph,
   report.agents = n;
   report.edges = graph.edge_count();
   report.required_rank = required_rank(d, n);
-  report.rank = sparse_rank(bearing_rigidity_matrix_sparse(graph, positions));
+  // R~ = diag(P_g) H-bar has the null space of R(p) (Zhao & Zelazo Remark 2) without the
+  // 1 / |e_k| weights, which would tie the rank tolerance to the shortest edge.
+  report.rank = sparse_rank(bearing_matrix_from_bearings(graph, bearings_of(graph, positions)));
   report.infinitesimally_rigid = report.rank == report.required_rank;  // Thm 4
   // rank R^K (Thm 2). Distinct and not collinear: the complete graph is infinitesimally rigid.
   bool distinct = true;
@@ -229,8 +231,8 @@ RigidityReport analyze_rigidity_sparse(const Graph& graph,
   if (report.infinitesimally_rigid || (distinct && !collinear)) {
     rank_complete = report.required_rank;
   } else if (distinct) {
-    rank_complete = sparse_rank(
-        bearing_rigidity_matrix_sparse(Graph::complete(n), positions));
+    const Graph complete = Graph::complete(n);
+    rank_complete = sparse_rank(bearing_matrix_from_bearings(complete, bearings_of(complete, positions)));
   }
   report.globally_rigid = rank_complete == report.rank;  // Thm 2
   return report;

@@ -25,7 +25,8 @@ int sparse_rank(const Eigen::SparseMatrix<double>& A, double tolerance = -1.0);
 Eigen::MatrixXd sparse_null_space(const Eigen::SparseMatrix<double>& A, double tolerance = -1.0);
 
 /// Rank test of Zhao & Zelazo Thm 4 and the global test of Thm 2 with the sparse bearing
-/// rigidity matrix R(p) (Lemma 2, (5)). rank R^K is dn - d - 1 when the agents are pairwise
+/// matrix R~ = diag(P_g) H-bar (Remark 2: the null space of R(p) of Lemma 2, (5), without its
+/// 1 / |e_k| weights). rank R^K is dn - d - 1 when the agents are pairwise
 /// distinct and not all on one line (a triangle of three non-collinear agents is rigid and
 /// every other agent is pinned by two non-parallel bearings to it); otherwise it is computed.
 /// `rigidity_eigenvalue` is left 0 (see rigidity_eigenvalue_sparse).

@@ -1,0 +1,124 @@
+// `sextant analyze` at scale: generic frameworks with n = 10^2 .. 10^5 agents in 2-D and 3-D.
+// Agents sit on a jittered grid (offsets uniform in +-0.25 spacing) and sense their grid
+// neighbours as a local sensor would: left, up and the up-left diagonal in a layer (a
+// triangulated grid, rigid in 2-D), plus the agent below in 3-D (triangulated layers are rigid
+// in 3-D too, Zhao & Zelazo Thm 7, and tied by the vertical edges). About 3n edges in 2-D, 4n
+// in 3-D; generically infinitesimally bearing rigid.
+//
+//   BM_Analyze        the whole analysis (rank test by sparse QR, components by sparse QR of
+//                     C_d U, lambda_{d+2} by inverse iteration), as `sextant analyze` runs it
+//   BM_RankSparse     Zhao & Zelazo Thm 4 only: rank of the sparse R(p) by SuiteSparseQR
+//   BM_ComponentsSparse / BM_ComponentsDense   Tron et al. Thm 10 + Cor 11, sparse QR vs SVD
+//   BM_RankDense      numerical rank of the dense R(p) by SVD
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <random>
+
+#include "sextant/core/components.h"
+#include "sextant/core/framework_analysis.h"
+#include "sextant/core/rigidity.h"
+#include "sextant/core/sparse_rank.h"
+
+namespace {
+
+struct Framework {
+  sextant::Graph graph;
+  sextant::Configuration positions;
+  sextant::Bearings bearings;
+};
+
+Framework generic_framework(int d, int n, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> jitter(-0.25, 0.25);
+  Framework f;
+  f.positions.resize(d, n);
+  // Agents fill a jittered grid of side s in row-major (and layer-major) order.
+  const int s = d == 2 ? static_cast<int>(std::ceil(std::sqrt(n)))
+                       : static_cast<int>(std::ceil(std::cbrt(n)));
+  auto index = [&](int l, int r, int c) { return (l * s + r) * s + c; };
+  std::vector<sextant::Edge> edges;
+  for (int i = 0; i < n; ++i) {
+    const int c = i % s;
+    const int r = (i / s) % s;
+    const int l = i / (s * s);
+    f.positions(0, i) = c + jitter(rng);
+    f.positions(1, i) = r + jitter(rng);
+    if (d == 3) f.positions(2, i) = l + jitter(rng);
+    if (c > 0) edges.push_back({index(l, r, c - 1), i});
+    if (r > 0) edges.push_back({index(l, r - 1, c), i});
+    if (c > 0 && r > 0) edges.push_back({index(l, r - 1, c - 1), i});
+    if (l > 0) edges.push_back({index(l - 1, r, c), i});
+  }
+  f.graph = sextant::Graph(n, edges);
+  f.bearings = sextant::bearings_of(f.graph, f.positions);
+  return f;
+}
+
+void BM_Analyze(benchmark::State& state) {
+  const Framework f = generic_framework(static_cast<int>(state.range(0)),
+                                        static_cast<int>(state.range(1)), 1);
+  for (auto _ : state) {
+    const auto a = sextant::analyze_framework(f.graph, f.positions, f.bearings);
+    if (!a.rigidity.infinitesimally_rigid || !a.components.rigid) state.SkipWithError("not rigid");
+    benchmark::DoNotOptimize(a.rigidity.rigidity_eigenvalue);
+  }
+  state.counters["edges"] = f.graph.edge_count();
+}
+
+void BM_RankSparse(benchmark::State& state) {
+  const Framework f = generic_framework(static_cast<int>(state.range(0)),
+                                        static_cast<int>(state.range(1)), 1);
+  for (auto _ : state) {
+    const int rank = sextant::sparse_rank(sextant::bearing_rigidity_matrix_sparse(f.graph, f.positions));
+    if (rank != sextant::required_rank(f.positions.rows(), f.graph.agents())) {
+      state.SkipWithError("rank");
+    }
+  }
+}
+
+void components(benchmark::State& state, sextant::ComponentOptions::Method method) {
+  const Framework f = generic_framework(static_cast<int>(state.range(0)),
+                                        static_cast<int>(state.range(1)), 1);
+  sextant::ComponentOptions options;
+  options.method = method;
+  for (auto _ : state) {
+    const auto a = sextant::analyze_components(f.graph, f.bearings, options);
+    if (!a.rigid) state.SkipWithError("not rigid");
+  }
+}
+
+void BM_ComponentsSparse(benchmark::State& state) {
+  components(state, sextant::ComponentOptions::Method::kSparse);
+}
+void BM_ComponentsDense(benchmark::State& state) {
+  components(state, sextant::ComponentOptions::Method::kDense);
+}
+
+void BM_RankDense(benchmark::State& state) {
+  const Framework f = generic_framework(static_cast<int>(state.range(0)),
+                                        static_cast<int>(state.range(1)), 1);
+  for (auto _ : state) {
+    const Eigen::MatrixXd R = sextant::bearing_rigidity_matrix(f.graph, f.positions);
+    if (sextant::numerical_rank(R) != sextant::required_rank(f.positions.rows(), f.graph.agents())) {
+      state.SkipWithError("rank");
+    }
+  }
+}
+
+void sizes(benchmark::internal::Benchmark* b, std::vector<int> ns) {
+  for (int d : {2, 3}) {
+    for (int n : ns) b->Args({d, n});
+  }
+  b->ArgNames({"d", "n"})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+}
+
+}  // namespace
+
+BENCHMARK(BM_Analyze)->Apply([](auto* b) { sizes(b, {100, 1000, 10000, 100000}); });
+BENCHMARK(BM_RankSparse)->Apply([](auto* b) { sizes(b, {100, 1000, 10000, 100000}); });
+BENCHMARK(BM_ComponentsSparse)->Apply([](auto* b) { sizes(b, {100, 1000, 10000, 100000}); });
+BENCHMARK(BM_ComponentsDense)->Apply([](auto* b) { sizes(b, {100, 1000}); });
+BENCHMARK(BM_RankDense)->Apply([](auto* b) { sizes(b, {100, 1000}); });
+
+BENCHMARK_MAIN();

@@ -1,0 +1,170 @@
+// `sextant analyze FILE [--json] [--plot OUT]` end to end: the JSON contract of DESIGN.md on
+// the paper's formations, exit 0 whether rigid or not, exit 2 naming the field on bad input,
+// the plot, and the launch gate's report.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+struct Result {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::filesystem::path scratch() {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("sextant-analyze-cli-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+Result run(const std::string& args) {
+  const std::string err_file = (scratch() / "stderr.txt").string();
+  const std::string command = std::string(SEXTANT_CLI) + " " + args + " 2> " + err_file;
+  Result r;
+  FILE* pipe = popen(command.c_str(), "r");
+  char buffer[4096];
+  size_t got;
+  while ((got = fread(buffer, 1, sizeof buffer, pipe)) > 0) r.out.append(buffer, got);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(err_file);
+  r.err.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return r;
+}
+
+std::string formation(const std::string& name) {
+  return std::string(SEXTANT_SOURCE_DIR) + "/deploy/formations/" + name;
+}
+
+std::string write(const std::string& name, const std::string& text) {
+  const auto path = scratch() / name;
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+TEST(AnalyzeCli, JsonContractOnARigidFormation) {
+  const Result r = run("analyze " + formation("square_diagonal_2d.yaml") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"agents", "edges", "dimension", "rank", "required_rank",
+                          "infinitesimally_rigid", "globally_rigid", "rigidity_eigenvalue",
+                          "rigid_components", "interdependent_sets", "suggested_edges"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["agents"], 4);
+  EXPECT_EQ(j["edges"], 5);
+  EXPECT_EQ(j["rank"], 5);           // 2n - 3 (Zhao & Zelazo Thm 4)
+  EXPECT_EQ(j["required_rank"], 5);
+  EXPECT_TRUE(j["infinitesimally_rigid"]);
+  EXPECT_TRUE(j["globally_rigid"]);  // Thm 5
+  EXPECT_GT(j["rigidity_eigenvalue"].get<double>(), 0.0);
+  EXPECT_EQ(j["rigid_components"], nlohmann::json::parse("[[0,1,2,3,4]]"));
+  EXPECT_TRUE(j["suggested_edges"].empty());
+}
+
+TEST(AnalyzeCli, FlexibleFormationExitsZeroWithComponentsAndSuggestions) {
+  const Result r = run("analyze " + formation("fig2_trapezoid.yaml") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(j["infinitesimally_rigid"]);
+  EXPECT_EQ(j["rank"], 4);
+  EXPECT_EQ(j["rigid_components"], nlohmann::json::parse("[[0],[1],[2],[3]]"));
+  EXPECT_EQ(j["interdependent_sets"], nlohmann::json::parse("[[0],[1,3],[2]]"));
+  // 2-D: as many new edges as the rank deficiency (here one diagonal).
+  ASSERT_EQ(j["suggested_edges"].size(), 1u);
+  const auto e = j["suggested_edges"][0];
+  EXPECT_EQ(std::abs(e[0].get<int>() - e[1].get<int>()), 2);
+}
+
+TEST(AnalyzeCli, ReadableReportByDefault) {
+  const Result r = run("analyze " + formation("fig7_two_cliques_one_edge.yaml"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("NOT infinitesimally bearing rigid"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("3 maximal rigid components"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("add 2 edges"), std::string::npos) << r.out;
+}
+
+TEST(AnalyzeCli, ThresholdRecoversFig4Segmentation) {
+  const Result exact = run("analyze " + formation("fig4b_almost_parallel_links.yaml") + " --json");
+  const Result cut = run("analyze " + formation("fig4b_almost_parallel_links.yaml") +
+                         " --json --sv-threshold 0.05");
+  ASSERT_EQ(exact.exit_code, 0);
+  ASSERT_EQ(cut.exit_code, 0);
+  EXPECT_EQ(nlohmann::json::parse(exact.out)["rigid_components"].size(), 1u);
+  EXPECT_EQ(nlohmann::json::parse(cut.out)["rigid_components"].size(), 5u);
+}
+
+TEST(AnalyzeCli, BadInputExitsTwoNamingTheField) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"dimension: 2\npositions: [[0,0],[1,0]\nedges: [[0,1]]\n", "malformed YAML"},
+      {"dimension: 2\npositions: [[0,0],[1,0,3]]\nedges: [[0,1]]\n", "positions[1]"},
+      {"dimension: 2\npositions: [[0,0],[1,0]]\nedges: [[1,1]]\n", "self-loop"},
+      {"dimension: 2\npositions: [[0,0],[1,0],[0,1]]\nedges: [[0,1],[1,0]]\n", "duplicate"},
+      {"dimension: 2\npositions: [[0,0],[1,0]]\nedges: [[0,2]]\n", "edges[0]"},
+      {"dimension: 2\npositions: [[0,0],[0,0]]\nedges: [[0,1]]\n", "edges[0]"},
+      {"dimension: 2\npositions: [[0,0],[.nan,0]]\nedges: [[0,1]]\n", "positions[1][0]"},
+      {"dimension: 2\npositions: [[0,0],[.inf,0]]\nedges: [[0,1]]\n", "positions[1][0]"},
+      {"dimension: 2\nagents: 3\nbearings: [[1,0],[0,2],[-0.6,0.8]]\nedges: [[0,1],[1,2],[2,0]]\n",
+       "bearings[1]"},
+      {"dimension: 2\nagents: 3\nbearings: [[1,0],[0,1],[1,0]]\nedges: [[0,1],[1,2],[2,0]]\n",
+       "infeasible"},
+  };
+  int index = 0;
+  for (const auto& [text, needle] : cases) {
+    const std::string file = write("bad" + std::to_string(index++) + ".yaml", text);
+    const Result r = run("analyze " + file + " --json");
+    EXPECT_EQ(r.exit_code, 2) << text;
+    EXPECT_NE(r.err.find(file), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << needle << " in: " << r.err;
+  }
+  EXPECT_EQ(run("analyze /nonexistent/formation.yaml").exit_code, 2);
+}
+
+TEST(AnalyzeCli, BearingFileIsSolvedAndAnalyzed) {
+  const std::string file = write(
+      "triangle.yaml",
+      "dimension: 2\nagents: 3\nbearings: [[1,0],[-0.6,0.8],[-0.6,-0.8]]\nedges: [[0,1],[1,2],[2,0]]\n");
+  const Result r = run("analyze " + file + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(nlohmann::json::parse(r.out)["infinitesimally_rigid"]);
+}
+
+TEST(AnalyzeCli, PlotWritesAPicture) {
+  if (std::system("/usr/bin/python3 -c 'import matplotlib' > /dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "python3 matplotlib not available";
+  }
+  for (const char* name : {"fig7_tree_of_cliques.yaml", "fig7_two_cliques_three_parallel_3d.yaml"}) {
+    const std::string out = (scratch() / (std::string(name) + ".png")).string();
+    const Result r = run("analyze " + formation(name) + " --plot " + out);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(std::filesystem::exists(out));
+    EXPECT_GT(std::filesystem::file_size(out), 1000u);
+  }
+}
+
+TEST(AnalyzeCli, SimRefusesAFlexibleTargetWithTheReport) {
+  const std::string scenario = write(
+      "flexible_scenario.yaml", "name: flexible\nformation: " + formation("fig2_trapezoid.yaml") +
+                                    "\nintegration:\n  dt: 0.01\n  duration: 0.02\n");
+  const std::string out = (scratch() / "sim-out").string();
+  const Result refused = run("sim " + scenario + " --out " + out + " --no-plot");
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("not infinitesimally bearing rigid"), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("rank deficiency 1"), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("maximal rigid components"), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("add 1 edge"), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("--allow-flexible"), std::string::npos) << refused.err;
+  const Result allowed =
+      run("sim " + scenario + " --out " + out + " --no-plot --quiet --allow-flexible");
+  EXPECT_NE(allowed.exit_code, 2) << allowed.err;
+}
+
+}  // namespace
