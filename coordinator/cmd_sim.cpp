@@ -40,6 +40,11 @@ void add_sim(CLI::App& app, Context& context) {
     recorder.event({{"event", "start"}, {"mode", "sim"}, {"agents", scenario.agents()},
                     {"steps", steps}},
                    0.0);
+    if (!scenario.faults.empty()) {
+      spdlog::warn("{}: faults: {} scripted fault(s) are not simulated by `sim` (the in-process "
+                   "reference has no transport to fault)", scenario.path, scenario.faults.size());
+      recorder.event({{"event", "faults_not_applied"}, {"count", scenario.faults.size()}}, 0.0);
+    }
     const long report_every = std::max(1L, steps / 10);
     const SimulationResult result =
         simulate(scenario, [&](long step, double t, const WorldState& state) {
