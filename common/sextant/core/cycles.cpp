@@ -8,6 +8,34 @@
 
 namespace sextant {
 
+namespace {
+
+// Breadth-first search from `root` over unvisited agents; returns them in visiting order and
+// fills parent / parent_edge / depth.
+std::vector<int> breadth_first(const Graph& graph, int root, std::vector<int>& parent,
+                               std::vector<int>& parent_edge, std::vector<int>& depth,
+                               std::vector<int>& seen, int stamp) {
+  std::vector<int> order{root};
+  seen[root] = stamp;
+  parent[root] = -1;
+  parent_edge[root] = -1;
+  depth[root] = 0;
+  for (size_t head = 0; head < order.size(); ++head) {
+    const int v = order[head];
+    for (const Neighbour& nb : graph.neighbours(v)) {
+      if (seen[nb.agent] == stamp) continue;
+      seen[nb.agent] = stamp;
+      parent[nb.agent] = v;
+      parent_edge[nb.agent] = nb.edge;
+      depth[nb.agent] = depth[v] + 1;
+      order.push_back(nb.agent);
+    }
+  }
+  return order;
+}
+
+}  // namespace
+
 SpanningForest spanning_forest(const Graph& graph) {
   const int n = graph.agents();
   SpanningForest forest;
@@ -17,23 +45,27 @@ SpanningForest spanning_forest(const Graph& graph) {
   forest.component.assign(n, -1);
   forest.in_tree.assign(graph.edge_count(), false);
   forest.order.reserve(n);
-  for (int root = 0; root < n; ++root) {
-    if (forest.component[root] >= 0) continue;
+  std::vector<int> seen(n, -1);
+  int stamp = 0;
+  for (int start = 0; start < n; ++start) {
+    if (forest.component[start] >= 0) continue;
+    // Double sweep: the middle of a longest shortest path found by two searches is close to a
+    // centre of the component, which about halves the tree depth and so the length of the
+    // fundamental cycles (the fill of the sparse QR of C_d U grows with it).
+    const std::vector<int> first =
+        breadth_first(graph, start, forest.parent, forest.parent_edge, forest.depth, seen, stamp++);
+    const int a = first.back();
+    const std::vector<int> second =
+        breadth_first(graph, a, forest.parent, forest.parent_edge, forest.depth, seen, stamp++);
+    int root = second.back();
+    for (int steps = forest.depth[root] / 2; steps > 0; --steps) root = forest.parent[root];
+    const std::vector<int> order =
+        breadth_first(graph, root, forest.parent, forest.parent_edge, forest.depth, seen, stamp++);
     const int label = forest.components++;
-    forest.component[root] = label;
-    size_t head = forest.order.size();
-    forest.order.push_back(root);
-    while (head < forest.order.size()) {
-      const int v = forest.order[head++];
-      for (const Neighbour& nb : graph.neighbours(v)) {
-        if (forest.component[nb.agent] >= 0) continue;
-        forest.component[nb.agent] = label;
-        forest.parent[nb.agent] = v;
-        forest.parent_edge[nb.agent] = nb.edge;
-        forest.depth[nb.agent] = forest.depth[v] + 1;
-        forest.in_tree[nb.edge] = true;
-        forest.order.push_back(nb.agent);
-      }
+    for (int v : order) {
+      forest.component[v] = label;
+      if (forest.parent_edge[v] >= 0) forest.in_tree[forest.parent_edge[v]] = true;
+      forest.order.push_back(v);
     }
   }
   return forest;

@@ -14,8 +14,8 @@
 
 namespace sextant {
 
-/// A breadth-first spanning forest: one tree per connected component, rooted at the component's
-/// lowest-numbered agent.
+/// A breadth-first spanning forest: one tree per connected component, rooted near a centre of the
+/// component (double-sweep heuristic) so that fundamental cycles are short.
 struct SpanningForest {
   std::vector<int> parent;       // parent agent, -1 at a root
   std::vector<int> parent_edge;  // edge to the parent, -1 at a root
