@@ -103,16 +103,61 @@ std::vector<Traversal> tree_path(const SpanningForest& forest, const Graph& grap
 CycleBasis cycle_basis(const Graph& graph) {
   CycleBasis basis;
   basis.forest = spanning_forest(graph);
+  const int n = graph.agents();
   std::vector<Eigen::Triplet<double>> triplets;
+  // Edges a closing path may use: the tree and the non-tree edges already closed. Each new row
+  // contains its own closing edge, which no earlier row contains, so the rows stay independent
+  // and the l of them form a cycle basis (Tron et al. Sec. II) whatever the paths.
+  std::vector<bool> usable = basis.forest.in_tree;
+  std::vector<int> seen(n, -1);
+  std::vector<int> via_edge(n, -1);
+  std::vector<int> previous(n, -1);
+  std::vector<int> frontier;
+  std::vector<int> next;
   int row = 0;
   for (int k = 0; k < graph.edge_count(); ++k) {
     if (basis.forest.in_tree[k]) continue;
     const Edge& e = graph.edge(k);
-    // Fundamental cycle: tail -> head along edge k, then head -> tail along the tree.
     triplets.emplace_back(row, k, 1.0);
-    for (const Traversal& t : tree_path(basis.forest, graph, e.head, e.tail)) {
-      triplets.emplace_back(row, t.edge, static_cast<double>(t.sign));
+    // A short way back from head to tail: breadth-first over usable edges, a few hops deep.
+    // Fundamental cycles of a spanning tree are as long as the tree is deep (about 2 sqrt(n)
+    // on a grid); the short cycles keep C_d U, and the fill of its sparse QR, small.
+    bool found = false;
+    seen[e.head] = row;
+    previous[e.head] = -1;
+    frontier.assign(1, e.head);
+    int visited = 1;
+    for (int hop = 0; hop < 6 && !found && !frontier.empty() && visited < 4096; ++hop) {
+      next.clear();
+      for (int v : frontier) {
+        for (const Neighbour& nb : graph.neighbours(v)) {
+          if (!usable[nb.edge] || seen[nb.agent] == row) continue;
+          seen[nb.agent] = row;
+          previous[nb.agent] = v;
+          via_edge[nb.agent] = nb.edge;
+          ++visited;
+          if (nb.agent == e.tail) {
+            found = true;
+            break;
+          }
+          next.push_back(nb.agent);
+        }
+        if (found) break;
+      }
+      frontier.swap(next);
     }
+    if (found) {
+      for (int v = e.tail; v != e.head; v = previous[v]) {
+        const Edge& step = graph.edge(via_edge[v]);
+        // Walking previous[v] -> v follows the edge iff v is its head.
+        triplets.emplace_back(row, via_edge[v], step.head == v ? 1.0 : -1.0);
+      }
+    } else {
+      for (const Traversal& t : tree_path(basis.forest, graph, e.head, e.tail)) {
+        triplets.emplace_back(row, t.edge, static_cast<double>(t.sign));
+      }
+    }
+    usable[k] = true;
     basis.closing_edge.push_back(k);
     ++row;
   }

@@ -38,9 +38,10 @@ struct Traversal {
 std::vector<Traversal> tree_path(const SpanningForest& forest, const Graph& graph, int from,
                                  int to);
 
-/// Cycle basis matrix C in {-1, 0, +1}^{l x m} (Tron et al. Sec. II) made of the fundamental
-/// cycles of a spanning forest: row r closes the non-tree edge `closing_edge[r]` (traversed
-/// forwards) with the tree path from its head back to its tail. l = m - n + c, the cyclomatic
+/// Cycle basis matrix C in {-1, 0, +1}^{l x m} (Tron et al. Sec. II), one circuit per non-tree
+/// edge of a spanning forest: row r closes `closing_edge[r]` (traversed forwards) with a short
+/// path from its head back to its tail over tree edges and already closed non-tree edges (at
+/// most 6 hops), else with the tree path (the fundamental cycle). l = m - n + c, the cyclomatic
 /// number summed over the c connected components.
 struct CycleBasis {
   SpanningForest forest;
