@@ -29,7 +29,13 @@ struct Derivative {
   std::vector<Eigen::MatrixXd> Q_dot;
 };
 
-Derivative derivative(const WorldState& state, const ClosedLoop& closed_loop) {
+Derivative derivative(const WorldState& stage, const ClosedLoop& closed_loop) {
+  // The stages Q + h Q' leave SO(d); with a non-orthogonal Q the sensed bearings Q^T g are not
+  // unit and sum_i Q_i v_i^b = 0 (Lemma 9) fails, so the centroid and the scale would drift.
+  // The field is therefore evaluated at the stage attitudes projected back onto SO(d): on
+  // SO(d) it is (18) itself, so the flow and the order four are unchanged.
+  WorldState state = stage;
+  for (Eigen::MatrixXd& Q : state.orientations) Q = nearest_rotation(Q);
   const std::vector<Twist> twists = closed_loop(state);
   const int d = state.dimension();
   Derivative out;

@@ -48,25 +48,15 @@ Eigen::Matrix3d so3_exp(const Eigen::Vector3d& w) {
 }
 
 Eigen::Vector3d so3_log(const Eigen::Matrix3d& R) {
-  const double cos_theta = std::clamp(0.5 * (R.trace() - 1.0), -1.0, 1.0);
-  const double theta = std::acos(cos_theta);
-  const Eigen::Vector3d axial = vee(R);  // sin(theta) * axis
-  if (theta < 1e-4) {
-    // R = I + [w] + O(theta^2): the axial vector is w up to a relative O(theta^2).
-    return axial * (1.0 + theta * theta / 6.0);
-  }
-  if (M_PI - theta < 1e-4) {
-    // Near pi the axial vector vanishes; take the axis from the symmetric part:
-    // R + I = 2 a a^T + O(pi - theta).
-    const Eigen::Matrix3d B = 0.5 * (R + R.transpose() + 2.0 * Eigen::Matrix3d::Identity());
-    int k;
-    B.diagonal().maxCoeff(&k);
-    Eigen::Vector3d axis = B.col(k) / std::sqrt(std::max(B(k, k), 1e-300));
-    axis.normalize();
-    if (axis.dot(axial) < 0.0) axis = -axis;
-    return theta * axis;
-  }
-  return axial * (theta / std::sin(theta));
+  // Through the unit quaternion (w, v) = (cos(theta/2), sin(theta/2) axis), which Eigen takes
+  // from R by Shepperd's method (it divides by the largest of |w|, |x|, |y|, |z|, so nothing
+  // cancels); theta = 2 atan2(|v|, w) is then accurate to round-off near 0 and near pi alike,
+  // where an angle from acos((tr R - 1) / 2) loses up to half the digits.
+  Eigen::Quaterniond q(R);
+  if (q.w() < 0.0) q.coeffs() = -q.coeffs();
+  const double s = q.vec().norm();  // sin(theta / 2)
+  if (s == 0.0) return Eigen::Vector3d::Zero();
+  return (2.0 * std::atan2(s, q.w()) / s) * q.vec();
 }
 
 Eigen::Matrix2d so2_exp(double theta) {

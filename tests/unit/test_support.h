@@ -1,0 +1,135 @@
+#pragma once
+// Helpers shared by the unit tests: seeded random frameworks, graphs and rotations (a local
+// std::mt19937_64 is always passed in; STYLE.md practice 4), and scenarios built in code.
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "sextant/core/geometry.h"
+#include "sextant/core/graph.h"
+#include "sextant/core/record.h"
+#include "sextant/core/rigidity.h"
+#include "sextant/core/scenario.h"
+
+namespace sextant::testing {
+
+/// Exact equality of two matrices of the same size (gtest's EXPECT_EQ does not print Eigen
+/// expressions well).
+inline bool same(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() && (a.array() == b.array()).all();
+}
+
+inline Configuration random_configuration(std::mt19937_64& rng, int d, int n,
+                                          double spread = 1.0) {
+  std::uniform_real_distribution<double> u(-spread, spread);
+  Configuration p(d, n);
+  for (int i = 0; i < n; ++i) {
+    for (int a = 0; a < d; ++a) p(a, i) = u(rng);
+  }
+  return p;
+}
+
+inline Eigen::VectorXd random_unit(std::mt19937_64& rng, int d) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Eigen::VectorXd x(d);
+  for (int a = 0; a < d; ++a) x(a) = normal(rng);
+  return x.normalized();
+}
+
+/// A connected graph: a random spanning tree plus `extra` random further edges.
+inline Graph random_connected_graph(std::mt19937_64& rng, int n, int extra) {
+  std::vector<Edge> edges;
+  std::set<std::pair<int, int>> seen;
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = i;
+  std::shuffle(order.begin(), order.end(), rng);
+  for (int k = 1; k < n; ++k) {
+    std::uniform_int_distribution<int> pick(0, k - 1);
+    const int i = order[pick(rng)], j = order[k];
+    edges.push_back({i, j});
+    seen.insert(std::minmax(i, j));
+  }
+  const int max_edges = n * (n - 1) / 2;
+  std::uniform_int_distribution<int> any(0, n - 1);
+  while (extra > 0 && static_cast<int>(seen.size()) < max_edges) {
+    const int i = any(rng), j = any(rng);
+    if (i == j || !seen.insert(std::minmax(i, j)).second) continue;
+    // Random orientation: the theory holds for any orientation of the graph.
+    if (any(rng) % 2 == 0) {
+      edges.push_back({i, j});
+    } else {
+      edges.push_back({j, i});
+    }
+    --extra;
+  }
+  return Graph(n, std::move(edges));
+}
+
+/// A rotation of SO(d), d in {2, 3}, by an angle drawn uniformly from [0, max_angle].
+inline Eigen::MatrixXd random_rotation(std::mt19937_64& rng, int d, double max_angle) {
+  std::uniform_real_distribution<double> angle(0.0, max_angle);
+  if (d == 2) {
+    std::uniform_int_distribution<int> sign(0, 1);
+    return so2_exp((sign(rng) ? 1.0 : -1.0) * angle(rng));
+  }
+  return so3_exp(angle(rng) * Eigen::Vector3d(random_unit(rng, 3)));
+}
+
+/// An infinitesimally bearing rigid target: random points (no two closer than 0.2) on a random
+/// spanning tree, grown by random edges until the rank test of Thm 4 passes, plus `extra`
+/// further random edges.
+inline Formation random_rigid_formation(std::mt19937_64& rng, int d, int n, int extra) {
+  Formation f;
+  f.dimension = d;
+  do {
+    f.positions = random_configuration(rng, d, n);
+  } while (min_pairwise_distance(f.positions) < 0.2);
+  std::vector<Edge> edges = random_connected_graph(rng, n, 0).edges();
+  std::set<std::pair<int, int>> seen;
+  for (const Edge& e : edges) seen.insert(std::minmax(e.tail, e.head));
+  std::uniform_int_distribution<int> any(0, n - 1);
+  const auto add_edge = [&] {
+    if (static_cast<int>(seen.size()) == n * (n - 1) / 2) return;
+    for (;;) {
+      const int i = any(rng), j = any(rng);
+      if (i == j || !seen.insert(std::minmax(i, j)).second) continue;
+      edges.push_back({i, j});
+      return;
+    }
+  };
+  while (!analyze_rigidity(Graph(n, edges), f.positions).infinitesimally_rigid) add_edge();
+  for (int k = 0; k < extra; ++k) add_edge();
+  f.graph = Graph(n, edges);
+  f.bearings = bearings_of(f.graph, f.positions);
+  f.source = "<test>";
+  return f;
+}
+
+/// The scenario of a formation, with a start from `positions` and `orientations`.
+inline Scenario make_scenario(const Formation& formation, Law law,
+                              const Configuration& positions,
+                              const std::vector<Eigen::MatrixXd>& orientations, double dt,
+                              double duration, Integrator integrator = Integrator::kHold) {
+  Scenario s;
+  s.name = "test";
+  s.path = "<test>";
+  s.formation = formation;
+  s.law = law;
+  s.initial_positions = positions;
+  s.initial_orientations = orientations;
+  s.dt = dt;
+  s.duration = duration;
+  s.integrator = integrator;
+  return s;
+}
+
+inline std::vector<Eigen::MatrixXd> identities(int d, int n) {
+  return std::vector<Eigen::MatrixXd>(n, Eigen::MatrixXd::Identity(d, d));
+}
+
+}  // namespace sextant::testing
