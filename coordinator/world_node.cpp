@@ -2,7 +2,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -107,7 +109,7 @@ void WorldNode::flush_events() {
 
 void WorldNode::on_command(const msg::Command& sample) {
   const auto now = Clock::now();
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::unique_lock<std::mutex> lock(mutex_);
   const int n = static_cast<int>(agents_.size());
   if (sample.agent() < 0 || sample.agent() >= n) {
     reject("command sample from agent " + std::to_string(sample.agent()) +
@@ -142,7 +144,120 @@ void WorldNode::on_command(const msg::Command& sample) {
     queue_event({{"event", "agent_responsive"}, {"agent", sample.agent()},
                  {"step", sample.step()}});
   }
-  if (sample.step() == round_step_ && sample.stage() == round_stage_) changed_.notify_all();
+  if (sample.step() != round_step_ || sample.stage() != round_stage_) return;
+  if (!driven_) {
+    changed_.notify_all();
+    return;
+  }
+  // Driven lockstep: the last answer of the round runs the next step right here, on the
+  // receive thread, instead of waking the main thread (one thread hop less per step).
+  if (!claim_round_locked(false)) return;
+  lock.unlock();
+  drive();
+}
+
+bool WorldNode::round_complete_locked() const {
+  for (const AgentSlot& s : agents_) {
+    if (live(s) && s.responsive &&
+        !(s.has_command && s.step == round_step_ && s.stage == round_stage_)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool WorldNode::claim_round_locked(bool force) {
+  if (!round_open_ || (!force && !round_complete_locked())) return false;
+  round_open_ = false;
+  round_answered_ = Clock::now();
+  return true;
+}
+
+void WorldNode::collect_commands_locked(long step, int stage, bool stopping,
+                                        std::vector<Twist>& commands) {
+  commands.resize(agents_.size());
+  for (size_t i = 0; i < agents_.size(); ++i) {
+    AgentSlot& s = agents_[i];
+    if (s.has_command && s.step == step && s.stage == stage) {
+      commands[i] = s.twist;  // exactly the doubles AgentController::command returned
+      continue;
+    }
+    commands[i] = Twist();  // empty twist: the agent does not move
+    if (live(s) && s.responsive && !stopping) {
+      s.responsive = false;  // do not wait for it again until it answers
+      ++s.deadline_missed;
+      queue_event({{"event", "deadline_missed"}, {"agent", static_cast<int>(i)}, {"step", step},
+                   {"timeout_s", scenario_.runtime.step_timeout_s}});
+      spdlog::warn("world: agent {} did not answer step {} within {} s", i, step,
+                   scenario_.runtime.step_timeout_s);
+    } else {
+      ++s.missing;
+    }
+  }
+}
+
+void WorldNode::drive() {
+  std::lock_guard<std::mutex> driving(drive_mutex_);
+  try {
+    const bool stopping = stop_->load();
+    const long k = world_.step();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (stopping) {  // as run_lockstep: a round interrupted by stop is not applied
+        driven_done_ = true;
+        changed_.notify_all();
+        return;
+      }
+      collect_commands_locked(k, 0, stopping, driven_commands_);
+    }
+    exchange_s_ += std::chrono::duration<double>(round_answered_ - round_started_).count();
+    publish_s_ += std::chrono::duration<double>(round_published_ - round_started_).count();
+    ++exchanges_;
+    record_commands(k, 0, driven_commands_);
+    // From here on as in run_lockstep (the loop of core/simulator.cpp simulate()).
+    world_.advance(driven_commands_);
+    driven_steps_ = k + 1;
+    flush_events();
+    bool done = false;
+    if (!healthy(world_.state())) {
+      driven_diverged_ = true;
+      done = true;
+    } else if (world_.step() < steps_ && !stop_->load()) {
+      // The next round first, then the recording of this step: the agents compute while the
+      // world writes its files (the recorded doubles are the same either way).
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        round_step_ = world_.step();
+        round_stage_ = 0;
+        round_open_ = true;
+        round_started_ = Clock::now();
+        round_deadline_ = round_started_ + std::chrono::duration_cast<Clock::duration>(
+                                               std::chrono::duration<double>(
+                                                   scenario_.runtime.step_timeout_s));
+      }
+      publish_sensing(world_, world_.step(), 0);
+      round_published_ = Clock::now();
+    } else {
+      done = true;
+    }
+    if (!driven_diverged_) {
+      recorder_.observe(world_.step(), world_.time(), world_.state(), world_.step() == steps_);
+      publish_telemetry(world_.step() == steps_, false);
+      progress(world_.step());
+    }
+    if (done) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      driven_done_ = true;
+      changed_.notify_all();
+    }
+  } catch (...) {
+    // Never let an exception escape into the middleware's thread: the main thread rethrows.
+    std::lock_guard<std::mutex> lock(mutex_);
+    round_open_ = false;
+    driven_error_ = std::current_exception();
+    driven_done_ = true;
+    changed_.notify_all();
+  }
 }
 
 void WorldNode::on_status(const msg::AgentStatus& sample,
@@ -234,17 +349,18 @@ bool WorldNode::wait_until_ready(const std::atomic<bool>& stop) {
 
 void WorldNode::publish_sensing(const WorldModel& model, long step, int stage) {
   const bool global = scenario_.law == Law::kGlobal;
-  // Every sample first, then the writes back to back: the agents start nearly together.
-  std::vector<msg::Sensing> samples;
-  samples.reserve(static_cast<size_t>(scenario_.agents()));
+  // Every sample first, then the writes back to back: the agents start nearly together. The
+  // samples are reused from round to round (their sequences keep their capacity).
+  sensing_samples_.resize(static_cast<size_t>(scenario_.agents()));
+  static const Eigen::MatrixXd kNoCompass;
   for (int i = 0; i < scenario_.agents(); ++i) {
     // Exactly the doubles WorldModel::sense produces; the compass only for law (8).
-    samples.push_back(dds::to_message(i, options_.run, step, stage, model.time(),
-                                      scenario_.dimension(), model.sense(i),
-                                      global ? model.compass(i) : Eigen::MatrixXd()));
+    dds::fill_message(sensing_samples_[i], i, options_.run, step, stage, model.time(),
+                      scenario_.dimension(), model.sense(i),
+                      global ? model.compass(i) : kNoCompass);
   }
   for (int i = 0; i < scenario_.agents(); ++i) {
-    if (!sensing_writers_[i]->write(samples[i])) {
+    if (!sensing_writers_[i]->write(sensing_samples_[i])) {
       spdlog::warn("world: sensing of agent {} at step {} not written", i, step);
     }
   }
@@ -276,22 +392,8 @@ std::vector<Twist> WorldNode::exchange(const WorldModel& model, long step, int s
   while (!stop && !all_answered()) {
     if (changed_.wait_until(lock, deadline) == std::cv_status::timeout) break;
   }
-  std::vector<Twist> commands(agents_.size());  // empty twist: the agent does not move
-  for (size_t i = 0; i < agents_.size(); ++i) {
-    AgentSlot& s = agents_[i];
-    if (answered(s)) {
-      commands[i] = s.twist;  // exactly the doubles AgentController::command returned
-    } else if (live(s) && s.responsive && !stop) {
-      s.responsive = false;  // do not wait for it again until it answers
-      ++s.deadline_missed;
-      queue_event({{"event", "deadline_missed"}, {"agent", static_cast<int>(i)}, {"step", step},
-                   {"timeout_s", scenario_.runtime.step_timeout_s}});
-      spdlog::warn("world: agent {} did not answer step {} within {} s", i, step,
-                   scenario_.runtime.step_timeout_s);
-    } else {
-      ++s.missing;
-    }
-  }
+  std::vector<Twist> commands;
+  collect_commands_locked(step, stage, stop.load(), commands);
   lock.unlock();
   const auto done = Clock::now();
   exchange_s_ += std::chrono::duration<double>(done - t0).count();
@@ -368,6 +470,10 @@ int WorldNode::run(const std::atomic<bool>& stop) {
 }
 
 int WorldNode::run_lockstep(const std::atomic<bool>& stop) {
+  // SEXTANT_LOCKSTEP_MAIN_THREAD=1 keeps the main-thread exchange for hold too (to compare).
+  const char* main_thread = std::getenv("SEXTANT_LOCKSTEP_MAIN_THREAD");
+  const bool driven = main_thread == nullptr || std::string(main_thread) != "1";
+  if (scenario_.integrator == Integrator::kHold && driven) return run_lockstep_driven(stop);
   flush_events();
   const auto t0 = Clock::now();
   // The loop of core/simulator.cpp simulate(), with command_all done over DDS.
@@ -403,6 +509,70 @@ int WorldNode::run_lockstep(const std::atomic<bool>& stop) {
     publish_telemetry(world_.step() == steps_, false);
     progress(world_.step());
   }
+  wall_s_ = seconds_since(t0);
+  if (diverged || (stop && steps < steps_)) {
+    recorder_.observe(steps, steps * scenario_.dt, world_.state(), true);
+  }
+  if (diverged) recorder_.event({{"event", "diverged"}, {"step", steps}}, steps * scenario_.dt);
+  return finish(steps, diverged, stop && steps < steps_).value("exit_code", 1);
+}
+
+int WorldNode::run_lockstep_driven(const std::atomic<bool>& stop) {
+  flush_events();
+  stop_ = &stop;
+  const auto t0 = Clock::now();
+  recorder_.observe(0, 0.0, world_.state(), 0 == steps_);
+  publish_telemetry(true, false);
+  std::unique_lock<std::mutex> lock(mutex_);
+  driven_ = true;
+  if (steps_ > 0 && !stop) {
+    // Round 0 from here; every later round from the thread that completes the one before.
+    lock.unlock();
+    {
+      std::lock_guard<std::mutex> driving(drive_mutex_);
+      {
+        std::lock_guard<std::mutex> open(mutex_);
+        round_step_ = 0;
+        round_stage_ = 0;
+        round_open_ = true;
+        round_started_ = Clock::now();
+        round_deadline_ = round_started_ + std::chrono::duration_cast<Clock::duration>(
+                                               std::chrono::duration<double>(
+                                                   scenario_.runtime.step_timeout_s));
+      }
+      publish_sensing(world_, 0, 0);
+      round_published_ = Clock::now();
+    }
+    lock.lock();
+  } else {
+    driven_done_ = true;
+  }
+  while (!driven_done_) {
+    if (stop) {
+      round_open_ = false;  // no callback drives again
+      break;
+    }
+    // Rounds that complete without a command (an agent lost or stopped) or time out.
+    const bool timed_out = round_open_ && Clock::now() >= round_deadline_;
+    if (claim_round_locked(timed_out)) {
+      lock.unlock();
+      drive();
+      lock.lock();
+      continue;
+    }
+    const auto wake = std::min(round_open_ ? round_deadline_ : Clock::time_point::max(),
+                               Clock::now() + std::chrono::milliseconds(20));
+    changed_.wait_until(lock, wake);
+  }
+  lock.unlock();
+  { std::lock_guard<std::mutex> driving(drive_mutex_); }  // a driver still at work ends first
+  lock.lock();
+  driven_ = false;
+  const std::exception_ptr error = driven_error_;
+  lock.unlock();
+  if (error) std::rethrow_exception(error);
+  const long steps = driven_steps_;
+  const bool diverged = driven_diverged_;
   wall_s_ = seconds_since(t0);
   if (diverged || (stop && steps < steps_)) {
     recorder_.observe(steps, steps * scenario_.dt, world_.state(), true);

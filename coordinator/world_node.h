@@ -13,6 +13,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <exception>
 #include <fstream>
 #include <cstdint>
 #include <map>
@@ -84,6 +85,20 @@ class WorldNode {
 
   bool wait_until_ready(const std::atomic<bool>& stop);
   int run_lockstep(const std::atomic<bool>& stop);
+  /// Lockstep with the hold integrator: the thread that receives a round's last command (the
+  /// middleware's receive thread, in on_command) completes the round and publishes the next
+  /// one; no other thread wakes up per step. The main thread only steps in for timeouts,
+  /// agents lost or back (rounds that complete without a command) and stop.
+  int run_lockstep_driven(const std::atomic<bool>& stop);
+  /// With mutex_ held: whether every live, responsive agent answered the open round.
+  bool round_complete_locked() const;
+  /// With mutex_ held: closes the open round if it is complete (or `force`); true when this
+  /// caller claimed it and must now call drive().
+  bool claim_round_locked(bool force);
+  /// Completes the claimed round (commands -> advance -> record) and opens the next one.
+  void drive();
+  /// The commands of round (step, stage) as exchange() applies them; with mutex_ held.
+  void collect_commands_locked(long step, int stage, bool stopping, std::vector<Twist>& out);
   int run_realtime(const std::atomic<bool>& stop);
   /// Lockstep round: sensing of `model` to every agent, the commands of the live agents back.
   std::vector<Twist> exchange(const WorldModel& model, long step, int stage,
@@ -123,6 +138,19 @@ class WorldNode {
   std::uint64_t rejected_ = 0;
   long round_step_ = -1;  // the lockstep round in flight
   int round_stage_ = 0;
+  // Driven lockstep (run_lockstep_driven): whoever holds drive_mutex_ owns world_, recorder_
+  // and the sensing writers; round_open_ (under mutex_) says the round awaits commands.
+  bool driven_ = false;
+  bool round_open_ = false;
+  bool driven_done_ = false;
+  bool driven_diverged_ = false;
+  long driven_steps_ = 0;
+  std::exception_ptr driven_error_;
+  const std::atomic<bool>* stop_ = nullptr;
+  Clock::time_point round_started_, round_published_, round_answered_, round_deadline_;
+  std::mutex drive_mutex_;
+  std::vector<Twist> driven_commands_;
+  std::vector<msg::Sensing> sensing_samples_;  // reused every round: no per-step allocation
 
   Clock::time_point started_;
   Clock::time_point last_telemetry_;
