@@ -115,7 +115,8 @@ void AgentNode::start_control() {
 
 void AgentNode::on_sensing(const msg::Sensing& sample) {
   const auto received = std::chrono::steady_clock::now();
-  msg::Command command;
+  // Samples arrive one at a time on the receive thread: one command buffer, reused.
+  msg::Command& command = command_;
   {
     std::unique_lock<std::mutex> lock(mutex_);
     if (!controller_) return;
@@ -131,7 +132,7 @@ void AgentNode::on_sensing(const msg::Sensing& sample) {
     const Twist twist = controller_->command(round.measurements, round.R_W_B);
     const double compute_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - received).count();
-    command = dds::to_message(options_.agent, run_, round.step, round.stage, twist, compute_s);
+    dds::fill_message(command, options_.agent, run_, round.step, round.stage, twist, compute_s);
     counters_.last_step = round.step;
     ++counters_.commands;
   }

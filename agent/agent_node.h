@@ -69,6 +69,7 @@ class AgentNode {
   std::optional<AgentController> controller_;    // in use by the sensing callback
   std::uint64_t run_ = 0;
   AgentCounters counters_;
+  msg::Command command_;  // the answer being written (on_sensing only)
   std::atomic<bool> world_seen_{false};
   std::atomic<bool> world_left_{false};
 };

@@ -1,7 +1,6 @@
 #include "sextant/dds/convert.h"
 
 #include <cmath>
-#include <set>
 #include <string>
 
 #include "sextant/core/error.h"
@@ -27,6 +26,13 @@ std::vector<double> to_vector(const Eigen::Ref<const Eigen::MatrixXd>& m) {
   return out;
 }
 
+void assign(std::vector<double>& out, const Eigen::Ref<const Eigen::MatrixXd>& m) {
+  out.resize(static_cast<size_t>(m.size()));  // keeps the capacity: no allocation when it fits
+  for (Eigen::Index c = 0; c < m.cols(); ++c) {
+    for (Eigen::Index r = 0; r < m.rows(); ++r) out[c * m.rows() + r] = m(r, c);
+  }
+}
+
 Eigen::VectorXd vector_of(const std::vector<double>& values) {
   return Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
 }
@@ -43,6 +49,12 @@ void expect_numbers(const std::vector<double>& values, size_t size, const std::s
            std::to_string(size));
   }
   if (!all_finite(values)) reject(field + " holds a non-finite number");
+}
+
+/// As above with the field's name built only when the check fails (hot path: no allocation).
+template <class Name>
+void expect_numbers_lazy(const std::vector<double>& values, size_t size, const Name& field) {
+  if (values.size() != size || !all_finite(values)) expect_numbers(values, size, field());
 }
 
 int rotation_coordinates(int d) { return d == 3 ? 3 : 1; }
@@ -118,64 +130,83 @@ msg::Sensing to_message(int agent, std::uint64_t run, long step, int stage, doub
                         int dimension, const std::vector<NeighbourMeasurement>& measurements,
                         const Eigen::MatrixXd& compass) {
   msg::Sensing m;
+  fill_message(m, agent, run, step, stage, t, dimension, measurements, compass);
+  return m;
+}
+
+void fill_message(msg::Sensing& m, int agent, std::uint64_t run, long step, int stage, double t,
+                  int dimension, const std::vector<NeighbourMeasurement>& measurements,
+                  const Eigen::MatrixXd& compass) {
   m.agent(agent);
   m.run(run);
   m.step(step);
   m.stage(stage);
   m.t(t);
   m.dimension(dimension);
-  m.neighbours().reserve(measurements.size());
-  for (const NeighbourMeasurement& nm : measurements) {
-    msg::NeighbourSensing n;
+  m.neighbours().resize(measurements.size());
+  for (size_t k = 0; k < measurements.size(); ++k) {
+    const NeighbourMeasurement& nm = measurements[k];
+    msg::NeighbourSensing& n = m.neighbours()[k];
     n.neighbour(nm.neighbour);
-    n.g_B(to_vector(nm.g_B));
-    n.R_B_Bj(to_vector(nm.R_B_Bj));
-    m.neighbours().push_back(std::move(n));
+    assign(n.g_B(), nm.g_B);
+    assign(n.R_B_Bj(), nm.R_B_Bj);
   }
-  if (compass.size() > 0) m.compass_R_W_B(to_vector(compass));
-  return m;
+  if (compass.size() > 0) {
+    assign(m.compass_R_W_B(), compass);
+  } else {
+    m.compass_R_W_B().clear();
+  }
 }
 
 SensingRound from_message(const msg::Sensing& m, const AgentSpec& spec, std::uint64_t run) {
-  const std::string where = "sensing sample (agent " + std::to_string(m.agent()) + ", step " +
-                            std::to_string(m.step()) + ")";
-  if (m.agent() != spec.agent) reject(where + ": expected agent " + std::to_string(spec.agent));
+  // Names of fields are built only for an error: a valid sample allocates no string.
+  const auto where = [&m] {
+    return "sensing sample (agent " + std::to_string(m.agent()) + ", step " +
+           std::to_string(m.step()) + ")";
+  };
+  if (m.agent() != spec.agent) reject(where() + ": expected agent " + std::to_string(spec.agent));
   if (run != 0 && m.run() != run) {
-    reject(where + ": belongs to run " + std::to_string(m.run()) + ", not " + std::to_string(run));
+    reject(where() + ": belongs to run " + std::to_string(m.run()) + ", not " + std::to_string(run));
   }
   if (m.dimension() != spec.dimension) {
-    reject(where + ": dimension " + std::to_string(m.dimension()) + ", expected " +
+    reject(where() + ": dimension " + std::to_string(m.dimension()) + ", expected " +
            std::to_string(spec.dimension));
   }
   if (m.step() < 0 || m.stage() < 0 || m.stage() > 3 || !std::isfinite(m.t())) {
-    reject(where + ": bad step, stage or time");
+    reject(where() + ": bad step, stage or time");
   }
   const int d = spec.dimension;
   SensingRound round;
   round.step = static_cast<long>(m.step());
   round.stage = m.stage();
   round.t = m.t();
-  std::set<int> seen;
+  round.measurements.reserve(m.neighbours().size());
+  std::vector<bool> seen(spec.targets.size(), false);  // per target of the spec
   for (const msg::NeighbourSensing& n : m.neighbours()) {
-    const std::string field = where + ": neighbour " + std::to_string(n.neighbour());
-    bool known = false;
-    for (const TargetBearing& t : spec.targets) known = known || t.neighbour == n.neighbour();
-    if (!known) reject(field + " is not a neighbour in the formation spec");
-    if (!seen.insert(n.neighbour()).second) reject(field + " appears twice");
-    expect_numbers(n.g_B(), static_cast<size_t>(d), field + " g_B");
-    expect_numbers(n.R_B_Bj(), static_cast<size_t>(d * d), field + " R_B_Bj");
+    const auto field = [&] { return where() + ": neighbour " + std::to_string(n.neighbour()); };
+    size_t target = spec.targets.size();
+    for (size_t k = 0; k < spec.targets.size(); ++k) {
+      if (spec.targets[k].neighbour == n.neighbour()) target = k;
+    }
+    if (target == spec.targets.size()) reject(field() + " is not a neighbour in the formation spec");
+    if (seen[target]) reject(field() + " appears twice");
+    seen[target] = true;
+    expect_numbers_lazy(n.g_B(), static_cast<size_t>(d), [&] { return field() + " g_B"; });
+    expect_numbers_lazy(n.R_B_Bj(), static_cast<size_t>(d * d),
+                        [&] { return field() + " R_B_Bj"; });
     NeighbourMeasurement nm;
     nm.neighbour = n.neighbour();
     nm.g_B = vector_of(n.g_B());
-    if (nm.g_B.norm() == 0.0) reject(field + " g_B is the zero vector");
+    if (nm.g_B.norm() == 0.0) reject(field() + " g_B is the zero vector");
     nm.R_B_Bj = matrix_of(n.R_B_Bj(), d);
     round.measurements.push_back(std::move(nm));
   }
   if (spec.law == Law::kGlobal) {
-    expect_numbers(m.compass_R_W_B(), static_cast<size_t>(d * d), where + " compass_R_W_B");
+    expect_numbers_lazy(m.compass_R_W_B(), static_cast<size_t>(d * d),
+                        [&] { return where() + " compass_R_W_B"; });
     round.R_W_B = matrix_of(m.compass_R_W_B(), d);
   } else if (!m.compass_R_W_B().empty()) {
-    reject(where + ": carries a compass, but the frameless law must not see the world frame");
+    reject(where() + ": carries a compass, but the frameless law must not see the world frame");
   }
   return round;
 }
@@ -183,26 +214,33 @@ SensingRound from_message(const msg::Sensing& m, const AgentSpec& spec, std::uin
 msg::Command to_message(int agent, std::uint64_t run, long step, int stage, const Twist& twist,
                         double compute_time_s) {
   msg::Command m;
+  fill_message(m, agent, run, step, stage, twist, compute_time_s);
+  return m;
+}
+
+void fill_message(msg::Command& m, int agent, std::uint64_t run, long step, int stage,
+                  const Twist& twist, double compute_time_s) {
   m.agent(agent);
   m.run(run);
   m.step(step);
   m.stage(stage);
-  m.v_B(to_vector(twist.v));
-  m.w_B(to_vector(twist.w));
+  assign(m.v_B(), twist.v);
+  assign(m.w_B(), twist.w);
   m.compute_time_s(compute_time_s);
-  return m;
 }
 
 Twist twist_from_message(const msg::Command& m, int dimension) {
-  const std::string where = "command sample (agent " + std::to_string(m.agent()) + ", step " +
-                            std::to_string(m.step()) + ")";
-  expect_numbers(m.v_B(), static_cast<size_t>(dimension), where + " v_B");
+  const auto where = [&m] {
+    return "command sample (agent " + std::to_string(m.agent()) + ", step " +
+           std::to_string(m.step()) + ")";
+  };
+  expect_numbers_lazy(m.v_B(), static_cast<size_t>(dimension), [&] { return where() + " v_B"; });
   const size_t w_size = m.w_B().size();
   if (w_size != 0 && w_size != static_cast<size_t>(rotation_coordinates(dimension))) {
-    reject(where + " w_B has " + std::to_string(w_size) + " numbers, expected 0 or " +
+    reject(where() + " w_B has " + std::to_string(w_size) + " numbers, expected 0 or " +
            std::to_string(rotation_coordinates(dimension)));
   }
-  if (!all_finite(m.w_B())) reject(where + " w_B holds a non-finite number");
+  if (!all_finite(m.w_B())) reject(where() + " w_B holds a non-finite number");
   Twist twist;
   twist.v = vector_of(m.v_B());
   twist.w = vector_of(m.w_B());

@@ -42,12 +42,20 @@ struct SensingRound {
 msg::Sensing to_message(int agent, std::uint64_t run, long step, int stage, double t,
                         int dimension, const std::vector<NeighbourMeasurement>& measurements,
                         const Eigen::MatrixXd& compass);
+/// The same sample written into `out`, reusing the capacity of its sequences (no allocation
+/// once `out` has held a sample of this shape): the world's per-round path.
+void fill_message(msg::Sensing& out, int agent, std::uint64_t run, long step, int stage, double t,
+                  int dimension, const std::vector<NeighbourMeasurement>& measurements,
+                  const Eigen::MatrixXd& compass);
 /// Validates against the agent's spec: agent id, run, dimension, sizes, finite values, every
 /// neighbour one of the spec's (each once), a compass exactly when the law needs one.
 SensingRound from_message(const msg::Sensing& message, const AgentSpec& spec, std::uint64_t run);
 
 msg::Command to_message(int agent, std::uint64_t run, long step, int stage, const Twist& twist,
                         double compute_time_s);
+/// The same, into `out`, reusing its sequences' capacity (the agent's per-round path).
+void fill_message(msg::Command& out, int agent, std::uint64_t run, long step, int stage,
+                  const Twist& twist, double compute_time_s);
 /// Validates sizes (v: d; w: 0 or the rotation generator size) and finiteness.
 Twist twist_from_message(const msg::Command& message, int dimension);
 
