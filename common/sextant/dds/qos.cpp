@@ -57,6 +57,13 @@ dds::DataWriterQos writer_qos(TopicKind topic, Mode mode) {
   common(qos, topic, mode);
   if (topic == TopicKind::kTelemetry) qos.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
   qos.reliable_writer_qos().times.heartbeatPeriod = seconds(kHeartbeatSeconds);
+  if (topic == TopicKind::kSensing || topic == TopicKind::kCommand) {
+    // No heartbeat piggybacked on the samples: with KEEP_LAST 1 Fast DDS 2.9 adds one to
+    // nearly every sample, and each one costs an ACKNACK back and a wake-up of the event and
+    // receive threads on both sides, several per agent and lockstep step. Still RELIABLE: the
+    // periodic heartbeat (kHeartbeatSeconds) finds and repairs a lost sample.
+    qos.reliable_writer_qos().disable_heartbeat_piggyback = true;
+  }
   qos.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
   if (topic == TopicKind::kStatus) {
     // Asserted by the agent's own main loop (AgentNode::run), so that a hung agent is lost

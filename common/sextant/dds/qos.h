@@ -10,7 +10,8 @@
 // | telemetry      | writer RELIABLE (readers may be BEST_EFFORT) | VOLATILE | KEEP_LAST 1 |
 //
 // Reliable writers send heartbeats every 20 ms (the 3 s default is far too slow for a control
-// loop that loses a packet). Keyed topics lift the default limit of 10 instances.
+// loop that loses a packet); sensing and command writers piggyback none on their samples (one
+// ACKNACK round less per sample). Keyed topics lift the default limit of 10 instances.
 
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
