@@ -1,10 +1,13 @@
 // Distributed runtime benchmarks (docs/performance.md, "Distributed runtime"), all in one run:
-//   RawRoundTrip      one small sample out and one back between two processes over Fast DDS
-//                     (listener callbacks, RELIABLE KEEP_LAST 1, loopback profile): the floor
-//                     under a lockstep step, measured as the baseline.
+//   RawRoundTrip/M    the baseline: a Sensing sample out and a Command back between two
+//                     processes over Fast DDS with the runtime's QoS and profile (SHM),
+//                     listener callbacks; M = 0: the main thread waits on a condition variable
+//                     for each answer, M = 1: the next ping goes out from the listener that
+//                     received the answer (the mechanism of the driven lockstep world).
 //   LockstepStep/N    `sextant run` of an N-agent formation in lockstep: wall time per step
-//                     (world publishes Sensing(k) -> every Command(k) back -> integrate),
-//                     and the start-up time until every agent matched.
+//                     (world publishes Sensing(k) -> every Command(k) back -> integrate ->
+//                     record), the exchange alone, and the start-up time until every agent
+//                     matched.
 // The pong side of the round trip is this program re-executed with --pong.
 #include <benchmark/benchmark.h>
 #include <signal.h>
@@ -20,6 +23,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -28,6 +32,7 @@
 #include <vector>
 
 #include <sextant/msg/commandPubSubTypes.h>
+#include <sextant/msg/sensingPubSubTypes.h>
 
 #include "sextant/dds/endpoints.h"
 #include "sextant/dds/participant.h"
@@ -38,49 +43,84 @@ namespace {
 using sextant::Mode;
 using sextant::msg::Command;
 using sextant::msg::CommandPubSubType;
-using Writer = sextant::dds::TopicWriter<Command, CommandPubSubType>;
-using Reader = sextant::dds::TopicReader<Command, CommandPubSubType>;
+using sextant::msg::Sensing;
+using sextant::msg::SensingPubSubType;
+using PingWriter = sextant::dds::TopicWriter<Sensing, SensingPubSubType>;
+using PingReader = sextant::dds::TopicReader<Sensing, SensingPubSubType>;
+using PongWriter = sextant::dds::TopicWriter<Command, CommandPubSubType>;
+using PongReader = sextant::dds::TopicReader<Command, CommandPubSubType>;
 namespace dds = sextant::dds;
+using Clock = std::chrono::steady_clock;
 
 int bench_domain() {
   const char* env = std::getenv("SEXTANT_BENCH_DOMAIN");
   return env ? std::atoi(env) : 150;
 }
 
-eprosima::fastdds::dds::DataWriterQos rtt_writer_qos() {
-  auto qos = dds::writer_qos(dds::TopicKind::kSensing, Mode::kLockstep);  // RELIABLE, LAST 1
-  return qos;
-}
-eprosima::fastdds::dds::DataReaderQos rtt_reader_qos() {
-  return dds::reader_qos(dds::TopicKind::kSensing, Mode::kLockstep);
+// The round trip uses exactly what a lockstep round uses: the ping is a Sensing sample on the
+// sensing QoS (keyed, RELIABLE, KEEP_LAST 1, synchronous), shaped as in LockstepStep (three
+// neighbours, d = 3: 3 + 9 doubles each), the pong a Command on the command QoS, both over the
+// loopback profile (SHM for data).
+Sensing ping_sample() {
+  Sensing s;
+  s.agent(0);
+  s.run(1);
+  s.dimension(3);
+  s.t(0.0);
+  for (int j = 1; j <= 3; ++j) {
+    sextant::msg::NeighbourSensing n;
+    n.neighbour(j);
+    n.g_B({0.6, 0.0, 0.8});
+    n.R_B_Bj({1, 0, 0, 0, 1, 0, 0, 0, 1});
+    s.neighbours().push_back(n);
+  }
+  return s;
 }
 
-/// The echo process: every ping comes straight back from the listener callback.
+/// The echo process: every ping is answered with a Command straight from the listener
+/// callback, as an agent answers (without the law and the validation).
 int pong_main() {
   dds::ParticipantOptions options;
   options.domain = bench_domain();
   options.participant_id = 2;
   options.name = "dds_bench-pong";
   dds::Participant participant(options);
-  Writer pong(participant, "bench/pong", rtt_writer_qos());
+  PongWriter pong(participant, "bench/pong", dds::writer_qos(dds::TopicKind::kCommand, Mode::kLockstep));
   std::atomic<bool> seen{false}, gone{false};
-  Reader ping(
-      participant, "bench/ping", rtt_reader_qos(),
-      [&](const Command& c, const auto&) { pong.write(c); }, nullptr,
+  Command answer;
+  answer.agent(0);
+  answer.run(1);
+  answer.v_B({0.1, 0.2, 0.3});
+  answer.w_B({0.4, 0.5, 0.6});
+  PingReader ping(
+      participant, "bench/ping", dds::reader_qos(dds::TopicKind::kSensing, Mode::kLockstep),
+      [&](const Sensing& s, const auto&) {
+        answer.step(s.step());
+        pong.write(answer);
+      },
+      nullptr,
       [&](int count) {
         if (count > 0) seen = true;
         if (count == 0 && seen) gone = true;
       });
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  while (!gone && std::chrono::steady_clock::now() < deadline) {
+  const auto deadline = Clock::now() + std::chrono::seconds(300);
+  while (!gone && Clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   return 0;
 }
 
-double g_raw_p50_us = 0.0;
+// Raw round trips (p50, us) of this run: the baseline of LockstepStep.
+double g_raw_p50_us = 0.0;     // driven: next ping from the pong's listener (as the world)
+double g_raw_cv_p50_us = 0.0;  // main thread writes, waits on a condition variable
 
+/// range(0) = 0: the main thread writes the ping and waits on a condition variable for the
+/// pong (the runtime before the driven lockstep); 1: driven, the next ping is written from the
+/// listener callback that received the pong (what the world does now). 200 warm-up rounds,
+/// then 5000 measured.
 void RawRoundTrip(benchmark::State& state) {
+  const bool driven = state.range(0) == 1;
+  const int warm = 200, measured = 5000, total = warm + measured;
   const pid_t child = ::fork();
   if (child == 0) {
     ::execl("/proc/self/exe", "dds_bench", "--pong", static_cast<char*>(nullptr));
@@ -95,46 +135,69 @@ void RawRoundTrip(benchmark::State& state) {
     dds::Participant participant(options);
     std::mutex mutex;
     std::condition_variable answered;
-    long last = -1;
-    Reader pong(participant, "bench/pong", rtt_reader_qos(), [&](const Command& c, const auto&) {
-      std::lock_guard<std::mutex> lock(mutex);
-      last = static_cast<long>(c.step());
-      answered.notify_one();
-    });
-    Writer ping(participant, "bench/ping", rtt_writer_qos());
-    while (ping.matched() == 0 || pong.matched() == 0) {
+    std::vector<Clock::time_point> sent(static_cast<size_t>(total) + 1);
+    std::vector<double> all(static_cast<size_t>(total) + 1, 0.0);
+    long last = 0;
+    Sensing sample = ping_sample();
+    std::unique_ptr<PingWriter> ping;
+    auto send = [&](long k) {
+      sample.step(k);
+      sent[k] = Clock::now();
+      ping->write(sample);
+    };
+    PongReader pong(participant, "bench/pong",
+                    dds::reader_qos(dds::TopicKind::kCommand, Mode::kLockstep),
+                    [&](const Command& c, const auto&) {
+                      const auto now = Clock::now();
+                      const long k = static_cast<long>(c.step());
+                      if (k < 1 || k > total) return;
+                      all[k] = std::chrono::duration<double>(now - sent[k]).count();
+                      if (driven && k < total) send(k + 1);
+                      std::lock_guard<std::mutex> lock(mutex);
+                      last = k;
+                      if (!driven || k == total) answered.notify_one();
+                    });
+    ping = std::make_unique<PingWriter>(participant, "bench/ping",
+                                        dds::writer_qos(dds::TopicKind::kSensing, Mode::kLockstep));
+    while (ping->matched() == 0 || pong.matched() == 0) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    Command sample;
-    sample.v_B({0.1, 0.2, 0.3});
-    sample.w_B({0.4, 0.5, 0.6});
-    long k = 0;
-    auto round_trip = [&] {
-      sample.step(++k);
-      const auto t0 = std::chrono::steady_clock::now();
-      ping.write(sample);
-      std::unique_lock<std::mutex> lock(mutex);
-      if (!answered.wait_for(lock, std::chrono::seconds(5), [&] { return last == k; })) {
-        throw std::runtime_error("no pong within 5 s");
-      }
-      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    };
-    for (int warm = 0; warm < 200; ++warm) round_trip();
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));  // discovery settles
     for (auto _ : state) {
-      const double s = round_trip();
-      state.SetIterationTime(s);
-      rtts.push_back(s * 1e6);
+      const auto t0 = Clock::now();
+      if (driven) {
+        send(1);
+        std::unique_lock<std::mutex> lock(mutex);
+        if (!answered.wait_for(lock, std::chrono::seconds(60), [&] { return last == total; })) {
+          state.SkipWithError("round trips stalled");
+          break;
+        }
+      } else {
+        for (long k = 1; k <= total; ++k) {
+          send(k);
+          std::unique_lock<std::mutex> lock(mutex);
+          if (!answered.wait_for(lock, std::chrono::seconds(5), [&] { return last == k; })) {
+            state.SkipWithError("no pong within 5 s");
+            break;
+          }
+        }
+      }
+      state.SetIterationTime(std::chrono::duration<double>(Clock::now() - t0).count() / total);
     }
+    ping.reset();
+    rtts.assign(all.begin() + 1 + warm, all.end());
   }
   int status = 0;
   ::waitpid(child, &status, 0);  // the pong leaves when the ping participant is gone
   std::sort(rtts.begin(), rtts.end());
-  g_raw_p50_us = rtts[rtts.size() / 2];
-  state.counters["p50_us"] = g_raw_p50_us;
-  state.counters["p90_us"] = rtts[rtts.size() * 9 / 10];
-  state.counters["p99_us"] = rtts[rtts.size() * 99 / 100];
+  const double p50 = rtts[rtts.size() / 2];
+  (driven ? g_raw_p50_us : g_raw_cv_p50_us) = p50 * 1e6;
+  state.counters["p50_us"] = p50 * 1e6;
+  state.counters["p90_us"] = rtts[rtts.size() * 9 / 10] * 1e6;
+  state.counters["p99_us"] = rtts[rtts.size() * 99 / 100] * 1e6;
 }
-BENCHMARK(RawRoundTrip)->UseManualTime()->Iterations(5000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(RawRoundTrip)->Arg(0)->Arg(1)->UseManualTime()->Iterations(1)
+    ->Unit(benchmark::kMicrosecond);
 
 /// A bearing-rigid 3-D formation of n agents: vertex i >= 1 sees up to three predecessors
 /// (two bearings already fix a new point; the third makes it robust), generic positions.
@@ -171,7 +234,7 @@ void LockstepStep(benchmark::State& state) {
   std::filesystem::create_directories(dir);
   const std::string scenario = dir + "/formation-" + std::to_string(n) + ".yaml";
   std::ofstream(scenario) << formation_scenario(n, steps);
-  double startup_s = 0.0, step_us = 0.0;
+  double startup_s = 0.0, step_us = 0.0, exchange_us = 0.0;
   for (auto _ : state) {
     const std::string out = dir + "/run-" + std::to_string(n);
     const std::string command = std::string("'") + SEXTANT_CLI + "' run '" + scenario +
@@ -185,11 +248,14 @@ void LockstepStep(benchmark::State& state) {
     std::ifstream in(out + "/summary.json");
     const nlohmann::json summary = nlohmann::json::parse(in);
     step_us = summary.at("step_wall_us").get<double>();
+    exchange_us = summary.at("exchange_us").get<double>();
     startup_s = summary.at("startup_s").get<double>();
     state.SetIterationTime(step_us * 1e-6);
   }
   state.counters["startup_s"] = startup_s;
+  state.counters["exchange_us"] = exchange_us;
   if (g_raw_p50_us > 0.0) state.counters["x_raw_rtt"] = step_us / g_raw_p50_us;
+  if (g_raw_cv_p50_us > 0.0) state.counters["x_raw_rtt_cv"] = step_us / g_raw_cv_p50_us;
   std::filesystem::remove_all(dir);
 }
 BENCHMARK(LockstepStep)->Arg(2)->Arg(8)->Arg(32)->UseManualTime()->Iterations(1)
