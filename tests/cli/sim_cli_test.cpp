@@ -1,0 +1,248 @@
+// `sextant sim` end to end: every gallery scenario converges and writes the four outputs of
+// the DESIGN.md contract; the CSV reads back to the in-process reference bit for bit; bad input
+// exits 2 naming the field; a flexible target is refused unless --allow-flexible.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "sextant/core/geometry.h"
+#include "sextant/core/scenario.h"
+#include "sextant/core/simulator.h"
+
+namespace sextant {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kGallery = fs::path(SEXTANT_SOURCE_DIR) / "deploy/scenarios";
+
+fs::path test_dir() {
+  const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path dir =
+      fs::path("/tmp") / ("sextant-cli-test-" + std::to_string(getpid()) + "-" + info->name());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+struct CliRun {
+  int exit_code = -1;
+  std::string err;
+};
+
+// Runs `sextant ARGS` with stdout to a file and stderr captured.
+CliRun sextant(const std::string& args, const fs::path& dir) {
+  const fs::path err = dir / "stderr.txt";
+  const std::string command = std::string(SEXTANT_CLI) + " " + args + " > " +
+                              (dir / "stdout.txt").string() + " 2> " + err.string();
+  const int status = std::system(command.c_str());
+  CliRun run;
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(err);
+  std::stringstream text;
+  text << in.rdbuf();
+  run.err = text.str();
+  return run;
+}
+
+nlohmann::json read_json(const fs::path& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream in(line);
+  std::string field;
+  while (std::getline(in, field, ',')) out.push_back(field);
+  return out;
+}
+
+void write(const fs::path& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+}
+
+TEST(Unit, SimCliEveryGalleryScenarioConvergesAndWritesTheContract) {
+  const fs::path dir = test_dir();
+  int count = 0;
+  for (const auto& entry : fs::directory_iterator(kGallery)) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++count;
+    const std::string name = entry.path().stem().string();
+    SCOPED_TRACE(name);
+    const fs::path out = dir / name;
+    const CliRun run = sextant("sim " + entry.path().string() + " --out " + out.string() + " --quiet", dir);
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    const Scenario scenario = load_scenario(entry.path().string());
+
+    const nlohmann::json summary = read_json(out / "summary.json");
+    for (const char* key : {"converged", "final_bearing_error", "final_sync_error",
+                            "centroid_drift", "scale_drift", "steps", "agents", "mode"}) {
+      EXPECT_TRUE(summary.contains(key)) << key;
+    }
+    EXPECT_TRUE(summary.value("converged", false));
+    EXPECT_LT(summary.value("final_bearing_error", 1.0), scenario.convergence_tolerance);
+    EXPECT_EQ(summary.value("steps", 0L), scenario.steps());
+    EXPECT_EQ(summary.value("agents", 0), scenario.agents());
+    EXPECT_EQ(summary.value("mode", std::string()), "sim");
+    // Thm 9 / 13: the centroid is fixed to round-off with the held step.
+    EXPECT_LT(summary.value("centroid_drift", 1.0), 1e-12);
+    if (name == "fig12_frameless_3d") {
+      EXPECT_LT(summary.value("final_bearing_error", 1.0), 1e-3);
+    }
+
+    std::ifstream csv(out / "trajectory.csv");
+    std::string line;
+    ASSERT_TRUE(std::getline(csv, line));
+    EXPECT_EQ(line, "t,agent,px,py,pz,qw,qx,qy,qz");
+    std::vector<std::vector<std::string>> rows;
+    while (std::getline(csv, line)) rows.push_back(split(line));
+    ASSERT_GE(rows.size(), static_cast<size_t>(2 * scenario.agents()));
+    EXPECT_EQ(rows.size() % scenario.agents(), 0u);
+    for (const auto& row : rows) ASSERT_EQ(row.size(), 9u);
+    EXPECT_EQ(std::stod(rows.front()[0]), 0.0);
+    const double duration = scenario.steps() * scenario.dt;
+    EXPECT_NEAR(std::stod(rows.back()[0]), duration, 1e-12 * duration);
+    EXPECT_NEAR(duration, scenario.duration, 1e-9 * scenario.duration);
+    // The first rows are the start, exactly (17 significant digits read back to the double).
+    for (int i = 0; i < scenario.agents(); ++i) {
+      const auto& row = rows[i];
+      EXPECT_EQ(std::stoi(row[1]), i);
+      for (int a = 0; a < scenario.dimension(); ++a) {
+        EXPECT_EQ(std::stod(row[2 + a]), scenario.initial_positions(a, i));
+      }
+      if (scenario.dimension() == 2) {
+        EXPECT_EQ(std::stod(row[4]), 0.0);
+        EXPECT_EQ(std::stod(row[6]), 0.0);
+        EXPECT_EQ(std::stod(row[7]), 0.0);
+      }
+      const Eigen::Vector4d q(std::stod(row[5]), std::stod(row[6]), std::stod(row[7]),
+                              std::stod(row[8]));
+      EXPECT_NEAR(q.norm(), 1.0, 1e-15);
+      EXPECT_LT((rotation_from_quaternion(q) - lift_to_3d(scenario.initial_orientations[i])).norm(),
+                1e-15);
+    }
+
+    std::ifstream events(out / "events.jsonl");
+    ASSERT_TRUE(events.good());
+    while (std::getline(events, line)) {
+      if (!line.empty()) {
+        EXPECT_NO_THROW(nlohmann::json::parse(line)) << line;
+      }
+    }
+    std::ifstream png(out / "run.png", std::ios::binary);
+    char magic[4] = {};
+    png.read(magic, 4);
+    EXPECT_EQ(std::string(magic + 1, 3), "PNG") << "run.png missing (python3-matplotlib?)";
+  }
+  EXPECT_GE(count, 6);
+  fs::remove_all(dir);
+}
+
+TEST(Unit, SimCliTrajectoryReadsBackToTheInProcessReferenceBitForBit) {
+  const fs::path dir = test_dir();
+  const fs::path file = kGallery / "fig11_frameless_2d.yaml";
+  ASSERT_EQ(sextant("sim " + file.string() + " --out " + (dir / "run").string() +
+                        " --quiet --no-plot", dir).exit_code, 0);
+  const Scenario scenario = load_scenario(file.string());
+  const SimulationResult reference = simulate(scenario, nullptr);
+  std::ifstream csv(dir / "run" / "trajectory.csv");
+  std::string line;
+  std::vector<std::vector<std::string>> rows;
+  std::getline(csv, line);
+  while (std::getline(csv, line)) rows.push_back(split(line));
+  const int n = scenario.agents();
+  ASSERT_GE(rows.size(), static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const auto& row = rows[rows.size() - n + i];
+    EXPECT_EQ(std::stoi(row[1]), i);
+    EXPECT_EQ(std::stod(row[2]), reference.final_state.positions(0, i));
+    EXPECT_EQ(std::stod(row[3]), reference.final_state.positions(1, i));
+    const Eigen::Vector4d q = quaternion_from_rotation(lift_to_3d(reference.final_state.orientations[i]));
+    for (int a = 0; a < 4; ++a) EXPECT_EQ(std::stod(row[5 + a]), q(a));
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Unit, SimCliHelpExitsZero) {
+  const fs::path dir = test_dir();
+  EXPECT_EQ(sextant("sim --help", dir).exit_code, 0);
+  EXPECT_EQ(sextant("--help", dir).exit_code, 0);
+  EXPECT_EQ(sextant("sim", dir).exit_code, 2);  // the scenario is required
+  fs::remove_all(dir);
+}
+
+TEST(Unit, SimCliBadFilesExitTwoNamingTheField) {
+  const fs::path dir = test_dir();
+  const std::string good =
+      "formation:\n  dimension: 2\n  positions: [[0, 0], [1, 0], [1, 1], [0, 1]]\n"
+      "  edges: [[0, 1], [1, 2], [2, 3], [3, 0], [0, 2]]\n"
+      "integration: {dt: 0.01, duration: 0.1}\n";
+  struct Case {
+    std::string name, text, field;
+  };
+  const std::vector<Case> cases = {
+      {"unknown", good + "colour: red\n", "colour"},
+      {"row", "formation:\n  dimension: 2\n  positions: [[0, 0], [1, 0, 2]]\n  edges: [[0, 1]]\n",
+       "formation.positions[1]"},
+      {"self_loop", "formation:\n  dimension: 2\n  positions: [[0, 0], [1, 0]]\n  edges: [[1, 1]]\n",
+       "formation.edges"},
+      {"dt", good + "control: {law: frameless}\n", ""},  // valid: exit 0
+      {"law", good + "control: {law: magic}\n", "control.law"},
+      {"malformed", "formation: [unclosed\n", "malformed"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const fs::path file = dir / (c.name + ".yaml");
+    write(file, c.text);
+    const CliRun run = sextant("sim " + file.string() + " --out " + (dir / c.name).string() +
+                                " --quiet --no-plot", dir);
+    if (c.field.empty()) {
+      EXPECT_EQ(run.exit_code, 0) << run.err;
+      continue;
+    }
+    EXPECT_EQ(run.exit_code, 2);
+    EXPECT_NE(run.err.find(c.field), std::string::npos) << run.err;
+    EXPECT_NE(run.err.find(file.string()), std::string::npos) << run.err;
+  }
+  const CliRun missing = sextant("sim " + (dir / "absent.yaml").string() + " --quiet --no-plot", dir);
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("absent.yaml"), std::string::npos) << missing.err;
+  fs::remove_all(dir);
+}
+
+TEST(Unit, SimCliFlexibleTargetIsRefusedUnlessAllowed) {
+  // The cube without its body diagonal: rank R = 18 < 3n - 4 = 20 (Thm 4).
+  const fs::path dir = test_dir();
+  const fs::path file = dir / "cube.yaml";
+  write(file,
+        "formation:\n  dimension: 3\n"
+        "  positions: [[0, 0, 0], [0, 0, 1], [0, 1, 0], [0, 1, 1], [1, 0, 0], [1, 0, 1], "
+        "[1, 1, 0], [1, 1, 1]]\n"
+        "  edges: [[0, 1], [0, 2], [0, 4], [1, 3], [1, 5], [2, 3], [2, 6], [3, 7], [4, 5], "
+        "[4, 6], [5, 7], [6, 7]]\n"
+        "integration: {dt: 0.01, duration: 0.5}\n");
+  const CliRun refused = sextant("sim " + file.string() + " --out " + (dir / "a").string() +
+                                  " --quiet --no-plot", dir);
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("rigid"), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("formation"), std::string::npos) << refused.err;
+  EXPECT_FALSE(fs::exists(dir / "a" / "summary.json"));
+  const CliRun allowed = sextant("sim " + file.string() + " --out " + (dir / "b").string() +
+                                  " --allow-flexible --quiet --no-plot", dir);
+  EXPECT_NE(allowed.exit_code, 2) << allowed.err;
+  EXPECT_TRUE(fs::exists(dir / "b" / "summary.json"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace sextant
