@@ -180,6 +180,10 @@ void add_run(CLI::App& app, Context& context) {
   run->callback([options, &context] {
     Scenario scenario = load_scenario(options->scenario);
     require_rigid_target(scenario.formation, options->allow_flexible);
+    if (!scenario.faults.empty()) {
+      spdlog::warn("{}: faults: {} scripted fault(s) are parsed but not yet injected by the "
+                   "runtime; the run goes without them", scenario.path, scenario.faults.size());
+    }
     const int domain = dds::resolve_domain(options->domain, scenario.runtime.domain);
     const std::string out =
         options->out.empty() ? default_out_dir(options->scenario, "run") : options->out;
