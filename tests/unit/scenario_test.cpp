@@ -96,7 +96,9 @@ TEST(Unit, ScenarioEveryGalleryScenarioParsesAndIsRigid) {
       EXPECT_LT((Q.transpose() * Q - Eigen::MatrixXd::Identity(d, d)).norm(), 1e-12);
       EXPECT_NEAR(Q.determinant(), 1.0, 1e-12);
       // Assumption 2 with Q0 = I (Remark 4): every rotation angle below pi / 2.
-      if (s.law == Law::kFrameless) EXPECT_LT(rotation_angle(Q), M_PI / 2);
+      if (s.law == Law::kFrameless) {
+        EXPECT_LT(rotation_angle(Q), M_PI / 2);
+      }
     }
     EXPECT_GT(s.dt, 0.0);
     EXPECT_GE(s.steps(), 1);

@@ -59,7 +59,9 @@ TEST(Unit, WorldAgentSpecsHoldOppositeTargetsAtTheTwoEnds) {
           s.formation.positions.col(t.neighbour) - s.formation.positions.col(spec.agent);
       EXPECT_LT((t.g_star - e.normalized()).norm(), 1e-14);
       for (const TargetBearing& back : specs[t.neighbour].targets) {
-        if (back.neighbour == spec.agent) EXPECT_EQ((back.g_star + t.g_star).norm(), 0.0);
+        if (back.neighbour == spec.agent) {
+          EXPECT_EQ((back.g_star + t.g_star).norm(), 0.0);
+        }
       }
     }
   }
