@@ -45,7 +45,12 @@ FrameworkAnalysis analyze_framework(const Graph& graph,
   a.sparse = d * n > options.dense_rank_limit || !pairwise_distinct(positions);
   if (a.sparse) {
     a.rigidity = analyze_rigidity_sparse(graph, positions);
-    if (a.rigidity.infinitesimally_rigid) {
+    // The rank certificate already computed lambda_{d+2} for the bearings of `positions`; it is
+    // computed again only when the given bearings differ from those.
+    const Bearings own = bearings_of(graph, positions);
+    const bool same = bearings.rows() == own.rows() && bearings.cols() == own.cols() &&
+                      bearings == own;
+    if (a.rigidity.infinitesimally_rigid && (a.rigidity.rigidity_eigenvalue == 0.0 || !same)) {
       a.rigidity.rigidity_eigenvalue = rigidity_eigenvalue_sparse(graph, bearings);
     }
   } else {

@@ -1,5 +1,6 @@
 #include "sextant/core/sparse_rank.h"
 
+#include <Eigen/CholmodSupport>
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 #include <Eigen/SPQRSupport>
@@ -17,8 +18,15 @@ namespace {
 
 using SpqrMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>;
 
+// Fill-reducing column ordering: SuiteSparseQR's default (COLAMD) is fine on 2-D frameworks,
+// but on 3-D ones (separators of size n^(2/3)) it fills in badly; nested dissection by METIS on
+// A^T A keeps the fronts small. The ordering changes neither the rank nor the null space, only
+// the cost, so small matrices keep the default.
+constexpr Eigen::Index kMetisColumns = 3000;
+
 void factor(Eigen::SPQR<SpqrMatrix>& qr, const Eigen::SparseMatrix<double>& A, double tolerance) {
   if (tolerance >= 0.0) qr.setPivotThreshold(tolerance);
+  if (A.cols() >= kMetisColumns) qr.setSPQROrdering(SPQR_ORDERING_METIS);
   qr.compute(SpqrMatrix(A));
   if (qr.info() != Eigen::Success) throw std::runtime_error("SuiteSparseQR failed");
 }
@@ -183,6 +191,73 @@ QrNullSpace qr_null_space(const Eigen::SparseMatrix<double>& A, double tolerance
 
 }  // namespace
 
+namespace {
+
+// The two smallest eigenvalues of R~^T R~ after the translations, by inverse subspace iteration
+// (see rigidity_eigenvalue_sparse): `scaling` belongs to the scaling direction p (0 when the
+// bearings are feasible), `lambda` is lambda_{d+2}. Rayleigh-Ritz values bound the eigenvalues
+// they approximate from above (Cauchy interlacing), and with a random start and the shift
+// delta the iteration converges to the smallest ones. `ok` is false when nothing was computed.
+struct LowSpectrum {
+  bool ok = false;
+  double scaling = 0.0;
+  double lambda = 0.0;
+  double tolerance = 0.0;  // below it an eigenvalue counts as 0
+};
+
+LowSpectrum low_spectrum(const Eigen::SparseMatrix<double>& Rt, int d, int iterations) {
+  LowSpectrum out;
+  const int size = static_cast<int>(Rt.cols());
+  const int n = size / d;
+  if (size < d + 2) return out;
+  const Eigen::SparseMatrix<double> A = Rt.transpose() * Rt;  // (14)
+  const double max_diagonal = Eigen::VectorXd(A.diagonal()).maxCoeff();
+  if (max_diagonal == 0.0) return out;
+  // A + delta I is positive definite; its eigenvectors are those of A.
+  const double delta = 1e-8 * max_diagonal;
+  Eigen::SparseMatrix<double> identity(size, size);
+  identity.setIdentity();
+  const Eigen::SparseMatrix<double> shifted = A + delta * identity;
+  // Supernodal CHOLMOD (AMD, or METIS when AMD fills in, as on 3-D frameworks).
+  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>> cholesky(shifted);
+  if (cholesky.info() != Eigen::Success) return out;
+  // Translations 1 (x) I_d are exact null vectors of A: project them out of every iterate.
+  auto deflate = [&](Eigen::MatrixXd& X) {
+    for (int a = 0; a < d; ++a) {
+      for (int c = 0; c < X.cols(); ++c) {
+        double mean = 0.0;
+        for (int i = 0; i < n; ++i) mean += X(d * i + a, c);
+        mean /= n;
+        for (int i = 0; i < n; ++i) X(d * i + a, c) -= mean;
+      }
+    }
+  };
+  const int block = std::min(4, size - d);
+  std::mt19937 rng(12345);
+  std::normal_distribution<double> normal;
+  Eigen::MatrixXd X(size, block);
+  for (int i = 0; i < X.size(); ++i) X.data()[i] = normal(rng);
+  Eigen::VectorXd ritz;
+  for (int it = 0; it < iterations; ++it) {
+    deflate(X);
+    Eigen::HouseholderQR<Eigen::MatrixXd> qr(X);
+    const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(size, block);
+    // Rayleigh-Ritz on span(Q).
+    const Eigen::MatrixXd H = Q.transpose() * (A * Q);
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (H + H.transpose()));
+    ritz = eig.eigenvalues();
+    X = cholesky.solve(Q * eig.eigenvectors());
+  }
+  if (ritz.size() < 2) return out;
+  out.ok = true;
+  out.scaling = ritz(0);
+  out.lambda = ritz(1);
+  out.tolerance = 1e-9 * std::max(1.0, max_diagonal);
+  return out;
+}
+
+}  // namespace
+
 int sparse_rank(const Eigen::SparseMatrix<double>& A, double tolerance) {
   return static_cast<int>(qr_null_space(A, tolerance, false).rank);
 }
@@ -202,7 +277,24 @@ RigidityReport analyze_rigidity_sparse(const Graph& graph,
   report.required_rank = required_rank(d, n);
   // R~ = diag(P_g) H-bar has the null space of R(p) (Zhao & Zelazo Remark 2) without the
   // 1 / |e_k| weights, which would tie the rank tolerance to the shortest edge.
-  report.rank = sparse_rank(bearing_matrix_from_bearings(graph, bearings_of(graph, positions)));
+  const Eigen::SparseMatrix<double> Rt = bearing_matrix_from_bearings(graph, bearings_of(graph, positions));
+  // Rank dn - d - 1 means sigma_{dn-d-1}(R~) above the rank tolerance, i.e. lambda_{d+2} of
+  // R~^T R~ (its square) above the tolerance squared. Sparse Cholesky of the shifted R~^T R~
+  // fills in far less than the QR of R~ on 3-D frameworks, so lambda_{d+2} is computed first and
+  // certifies the rank when it is clearly positive (above 1e-9 max(1, max diag), where inverse
+  // iteration resolves it reliably, and above the QR's tolerance squared). Otherwise, e.g. when
+  // not rigid, the rank comes from the rank-revealing QR as before.
+  bool certified = false;
+  if (d >= 1 && d * n >= d + 2) {
+    const LowSpectrum s = low_spectrum(Rt, d, 60);
+    const double tol = default_sparse_tolerance(Rt);
+    if (s.ok && s.scaling <= s.tolerance && s.lambda > std::max(s.tolerance, tol * tol)) {
+      report.rank = report.required_rank;
+      report.rigidity_eigenvalue = s.lambda;  // = rigidity_eigenvalue_sparse(graph, bearings_of(p))
+      certified = true;
+    }
+  }
+  if (!certified) report.rank = sparse_rank(Rt);
   report.infinitesimally_rigid = report.rank == report.required_rank;  // Thm 4
   // rank R^K (Thm 2). Distinct and not collinear: the complete graph is infinitesimally rigid.
   bool distinct = true;
@@ -241,50 +333,10 @@ RigidityReport analyze_rigidity_sparse(const Graph& graph,
 double rigidity_eigenvalue_sparse(const Graph& graph, const Eigen::Ref<const Bearings>& g,
                                   int iterations) {
   const int d = static_cast<int>(g.rows());
-  const int n = graph.agents();
-  const int size = d * n;
-  if (size < d + 2) return 0.0;
-  const Eigen::SparseMatrix<double> Rt = bearing_matrix_from_bearings(graph, g);
-  const Eigen::SparseMatrix<double> A = Rt.transpose() * Rt;  // (14)
-  const double max_diagonal = Eigen::VectorXd(A.diagonal()).maxCoeff();
-  if (max_diagonal == 0.0) return 0.0;
-  // A + delta I is positive definite; its eigenvectors are those of A.
-  const double delta = 1e-8 * max_diagonal;
-  Eigen::SparseMatrix<double> identity(size, size);
-  identity.setIdentity();
-  const Eigen::SparseMatrix<double> shifted = A + delta * identity;
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> cholesky(shifted);
-  if (cholesky.info() != Eigen::Success) return 0.0;
-  // Translations 1 (x) I_d are exact null vectors of A: project them out of every iterate.
-  auto deflate = [&](Eigen::MatrixXd& X) {
-    for (int a = 0; a < d; ++a) {
-      for (int c = 0; c < X.cols(); ++c) {
-        double mean = 0.0;
-        for (int i = 0; i < n; ++i) mean += X(d * i + a, c);
-        mean /= n;
-        for (int i = 0; i < n; ++i) X(d * i + a, c) -= mean;
-      }
-    }
-  };
-  const int block = std::min(4, size - d);
-  std::mt19937 rng(12345);
-  std::normal_distribution<double> normal;
-  Eigen::MatrixXd X(size, block);
-  for (int i = 0; i < X.size(); ++i) X.data()[i] = normal(rng);
-  Eigen::VectorXd ritz;
-  for (int it = 0; it < iterations; ++it) {
-    deflate(X);
-    Eigen::HouseholderQR<Eigen::MatrixXd> qr(X);
-    const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(size, block);
-    // Rayleigh-Ritz on span(Q).
-    const Eigen::MatrixXd H = Q.transpose() * (A * Q);
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (H + H.transpose()));
-    ritz = eig.eigenvalues();
-    X = cholesky.solve(Q * eig.eigenvectors());
-  }
-  const double tol = 1e-9 * std::max(1.0, max_diagonal);
-  if (ritz.size() < 2 || ritz(0) > tol) return 0.0;  // no scaling null vector: infeasible
-  return ritz(1) > tol ? ritz(1) : 0.0;
+  if (d * graph.agents() < d + 2) return 0.0;
+  const LowSpectrum s = low_spectrum(bearing_matrix_from_bearings(graph, g), d, iterations);
+  if (!s.ok || s.scaling > s.tolerance) return 0.0;  // no scaling null vector: infeasible
+  return s.lambda > s.tolerance ? s.lambda : 0.0;
 }
 
 }  // namespace sextant

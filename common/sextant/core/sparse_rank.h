@@ -29,7 +29,11 @@ Eigen::MatrixXd sparse_null_space(const Eigen::SparseMatrix<double>& A, double t
 /// 1 / |e_k| weights). rank R^K is dn - d - 1 when the agents are pairwise
 /// distinct and not all on one line (a triangle of three non-collinear agents is rigid and
 /// every other agent is pinned by two non-parallel bearings to it); otherwise it is computed.
-/// `rigidity_eigenvalue` is left 0 (see rigidity_eigenvalue_sparse).
+/// The rank of R~ is certified as dn - d - 1 by lambda_{d+2} of R~^T R~ (sparse Cholesky and
+/// inverse iteration, as in rigidity_eigenvalue_sparse) when that is clearly positive, and
+/// otherwise computed by the rank-revealing QR (sparse_rank).
+/// `rigidity_eigenvalue` is left 0 (see rigidity_eigenvalue_sparse) unless the rank was certified
+/// that way; then it is lambda_{d+2} for the bearings of `positions`.
 RigidityReport analyze_rigidity_sparse(const Graph& graph,
                                        const Eigen::Ref<const Configuration>& positions);
 
