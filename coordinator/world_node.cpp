@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "sextant/core/error.h"
+#include "sextant/core/simulator.h"
 #include "sextant/dds/convert.h"
 #include "sextant/dds/qos.h"
 #include "sextant/dds/topics.h"
@@ -27,11 +28,6 @@ dds::ParticipantOptions participant_options(const WorldOptions& options) {
 }
 
 /// As `sim` judges a state (core/simulator.cpp): finite and no two agents met.
-bool healthy(const WorldState& state) {
-  if (!state.positions.allFinite()) return false;
-  return min_pairwise_distance(state.positions) > 0.0;
-}
-
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }

@@ -14,14 +14,10 @@ std::vector<Twist> command_all(const WorldModel& world,
   return commands;
 }
 
-namespace {
-
 bool healthy(const WorldState& state) {
   if (!state.positions.allFinite()) return false;
   return min_pairwise_distance(state.positions) > 0.0;
 }
-
-}  // namespace
 
 SimulationResult simulate(const Scenario& scenario, const StepObserver& observer) {
   WorldModel world(scenario);

@@ -19,6 +19,10 @@ struct SimulationResult {
 /// Called after each step with (step, time, state); return false to stop early.
 using StepObserver = std::function<bool(long, double, const WorldState&)>;
 
+/// False once a run has broken down: a non-finite position or two agents at one point (the
+/// bearing between them is undefined).
+bool healthy(const WorldState& state);
+
 /// Commands of every agent for the world's current state: sense -> AgentController::command.
 std::vector<Twist> command_all(const WorldModel& world,
                                const std::vector<AgentController>& controllers);
