@@ -35,3 +35,9 @@ if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
   sextant_test(dds_samples_test SOURCES integration/dds_samples_test.cpp
     LIBS sextant::dds sextant_agent_node LABELS dds)
 endif()
+
+# `sextant bench` is tested against a real benchmark program.
+if(SEXTANT_BUILD_BENCHMARKS AND TARGET tools_cli_test)
+  add_dependencies(tools_cli_test sim_bench)
+  target_compile_definitions(tools_cli_test PRIVATE SEXTANT_HAVE_BENCHMARKS=1)
+endif()
