@@ -506,10 +506,6 @@ int WorldNode::run_lockstep(const std::atomic<bool>& stop) {
     progress(world_.step());
   }
   wall_s_ = seconds_since(t0);
-  if (diverged || (stop && steps < steps_)) {
-    recorder_.observe(steps, steps * scenario_.dt, world_.state(), true);
-  }
-  if (diverged) recorder_.event({{"event", "diverged"}, {"step", steps}}, steps * scenario_.dt);
   return finish(steps, diverged, stop && steps < steps_).value("exit_code", 1);
 }
 
@@ -570,10 +566,6 @@ int WorldNode::run_lockstep_driven(const std::atomic<bool>& stop) {
   const long steps = driven_steps_;
   const bool diverged = driven_diverged_;
   wall_s_ = seconds_since(t0);
-  if (diverged || (stop && steps < steps_)) {
-    recorder_.observe(steps, steps * scenario_.dt, world_.state(), true);
-  }
-  if (diverged) recorder_.event({{"event", "diverged"}, {"step", steps}}, steps * scenario_.dt);
   return finish(steps, diverged, stop && steps < steps_).value("exit_code", 1);
 }
 
@@ -655,10 +647,6 @@ int WorldNode::run_realtime(const std::atomic<bool>& stop) {
     progress(world_.step());
   }
   wall_s_ = seconds_since(t0);
-  if (diverged || (stop && steps < steps_)) {
-    recorder_.observe(steps, steps * scenario_.dt, world_.state(), true);
-  }
-  if (diverged) recorder_.event({{"event", "diverged"}, {"step", steps}}, steps * scenario_.dt);
   if (overruns > 0) {
     recorder_.event({{"event", "overruns"}, {"count", overruns},
                      {"rate_hz", scenario_.runtime.rate_hz}}, world_.time());
@@ -667,6 +655,9 @@ int WorldNode::run_realtime(const std::atomic<bool>& stop) {
 }
 
 nlohmann::json WorldNode::finish(long steps, bool diverged, bool interrupted) {
+  // A run that ended early records its last state (the contract's last row is the end).
+  if (diverged || interrupted) recorder_.observe(steps, steps * scenario_.dt, world_.state(), true);
+  if (diverged) recorder_.event({{"event", "diverged"}, {"step", steps}}, steps * scenario_.dt);
   flush_events();
   if (interrupted) recorder_.event({{"event", "interrupted"}, {"step", steps}}, world_.time());
   publish_telemetry(true, true);
