@@ -221,18 +221,7 @@ void WorldNode::drive() {
     } else if (world_.step() < steps_ && !stop_->load()) {
       // The next round first, then the recording of this step: the agents compute while the
       // world writes its files (the recorded doubles are the same either way).
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        round_step_ = world_.step();
-        round_stage_ = 0;
-        round_open_ = true;
-        round_started_ = Clock::now();
-        round_deadline_ = round_started_ + std::chrono::duration_cast<Clock::duration>(
-                                               std::chrono::duration<double>(
-                                                   scenario_.runtime.step_timeout_s));
-      }
-      publish_sensing(world_, world_.step(), 0);
-      round_published_ = Clock::now();
+      open_round(world_.step());
     } else {
       done = true;
     }
@@ -341,6 +330,21 @@ bool WorldNode::wait_until_ready(const std::atomic<bool>& stop) {
     changed_.wait_for(lock, std::chrono::milliseconds(10));
   }
   return false;
+}
+
+void WorldNode::open_round(long step) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    round_step_ = step;
+    round_stage_ = 0;
+    round_open_ = true;
+    round_started_ = Clock::now();
+    round_deadline_ = round_started_ + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(
+                                               scenario_.runtime.step_timeout_s));
+  }
+  publish_sensing(world_, step, 0);
+  round_published_ = Clock::now();
 }
 
 void WorldNode::publish_sensing(const WorldModel& model, long step, int stage) {
@@ -522,18 +526,7 @@ int WorldNode::run_lockstep_driven(const std::atomic<bool>& stop) {
     lock.unlock();
     {
       std::lock_guard<std::mutex> driving(drive_mutex_);
-      {
-        std::lock_guard<std::mutex> open(mutex_);
-        round_step_ = 0;
-        round_stage_ = 0;
-        round_open_ = true;
-        round_started_ = Clock::now();
-        round_deadline_ = round_started_ + std::chrono::duration_cast<Clock::duration>(
-                                               std::chrono::duration<double>(
-                                                   scenario_.runtime.step_timeout_s));
-      }
-      publish_sensing(world_, 0, 0);
-      round_published_ = Clock::now();
+      open_round(0);
     }
     lock.lock();
   } else {

@@ -104,6 +104,9 @@ class WorldNode {
   std::vector<Twist> exchange(const WorldModel& model, long step, int stage,
                               const std::atomic<bool>& stop);
   void publish_sensing(const WorldModel& model, long step, int stage);
+  /// Opens the driven round of `step` (deadline from runtime.step_timeout_s) and publishes its
+  /// sensing. The caller holds drive_mutex_.
+  void open_round(long step);
   void publish_telemetry(bool force, bool finished);
   void on_command(const msg::Command& sample);
   void on_status(const msg::AgentStatus& sample,
