@@ -115,6 +115,10 @@ void AgentNode::start_control() {
 
 void AgentNode::on_sensing(const msg::Sensing& sample) {
   const auto received = std::chrono::steady_clock::now();
+  ++sensing_received_;
+  if (options_.drop_sensing_every > 0 && sensing_received_ % options_.drop_sensing_every == 0) {
+    return;  // test hook: as if lost in transport
+  }
   // Samples arrive one at a time on the receive thread: one command buffer, reused.
   msg::Command& command = command_;
   {

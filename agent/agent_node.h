@@ -28,6 +28,9 @@ struct AgentOptions {
   dds::ParticipantOptions participant;
   /// Leave when the world that fed this agent disappears (no orphans when the world dies).
   bool exit_with_world = true;
+  /// Test hook (SEXTANT_TEST_DROP_SENSING_EVERY): ignore every k-th sensing sample received,
+  /// as if the transport had lost it (0: none). Shows the lockstep resend at work.
+  long drop_sensing_every = 0;
 };
 
 struct AgentCounters {
@@ -70,6 +73,7 @@ class AgentNode {
   std::uint64_t run_ = 0;
   AgentCounters counters_;
   msg::Command command_;  // the answer being written (on_sensing only)
+  long sensing_received_ = 0;  // on_sensing only
   std::atomic<bool> world_seen_{false};
   std::atomic<bool> world_left_{false};
 };

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <csignal>
+#include <cstdlib>
 #include <iostream>
 #include <optional>
 
@@ -33,6 +34,9 @@ int main(int argc, char** argv) {
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  if (const char* drop = std::getenv("SEXTANT_TEST_DROP_SENSING_EVERY"); drop && *drop) {
+    options.drop_sensing_every = std::atol(drop);
+  }
   try {
     options.participant.domain = sextant::dds::resolve_domain(domain, 0);
     sextant::agent::AgentNode node(options);

@@ -342,6 +342,7 @@ void WorldNode::open_round(long step) {
     round_deadline_ = round_started_ + std::chrono::duration_cast<Clock::duration>(
                                            std::chrono::duration<double>(
                                                scenario_.runtime.step_timeout_s));
+    round_resend_ = round_started_ + kResendPeriod;
   }
   publish_sensing(world_, step, 0);
   round_published_ = Clock::now();
@@ -364,6 +365,28 @@ void WorldNode::publish_sensing(const WorldModel& model, long step, int stage) {
       spdlog::warn("world: sensing of agent {} at step {} not written", i, step);
     }
   }
+}
+
+std::vector<int> WorldNode::unanswered_locked(long step, int stage) const {
+  std::vector<int> silent;
+  for (size_t i = 0; i < agents_.size(); ++i) {
+    const AgentSlot& s = agents_[i];
+    if (live(s) && s.responsive && !(s.has_command && s.step == step && s.stage == stage)) {
+      silent.push_back(static_cast<int>(i));
+    }
+  }
+  return silent;
+}
+
+void WorldNode::resend_sensing(const std::vector<int>& agents) {
+  // The samples of the open round are still in sensing_samples_ (publish_sensing filled them).
+  for (int i : agents) {
+    if (!sensing_writers_[i]->write(sensing_samples_[i])) {
+      spdlog::warn("world: sensing of agent {} not written again", i);
+    }
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  resent_ += agents.size();
 }
 
 std::vector<Twist> WorldNode::exchange(const WorldModel& model, long step, int stage,
@@ -389,8 +412,21 @@ std::vector<Twist> WorldNode::exchange(const WorldModel& model, long step, int s
     }
     return true;
   };
+  auto next_resend = published + kResendPeriod;
   while (!stop && !all_answered()) {
-    if (changed_.wait_until(lock, deadline) == std::cv_status::timeout) break;
+    const auto now = Clock::now();
+    if (now >= deadline) break;
+    if (now >= next_resend) {
+      // Sensing and command are best effort (docs/runtime.md): repeat the sensing of every
+      // agent that has not answered; an agent answers a repeated sample again.
+      std::vector<int> silent = unanswered_locked(step, stage);
+      lock.unlock();
+      resend_sensing(silent);
+      lock.lock();
+      next_resend = Clock::now() + kResendPeriod;
+      continue;
+    }
+    changed_.wait_until(lock, std::min(deadline, next_resend));
   }
   std::vector<Twist> commands;
   collect_commands_locked(step, stage, stop.load(), commands);
@@ -545,8 +581,26 @@ int WorldNode::run_lockstep_driven(const std::atomic<bool>& stop) {
       lock.lock();
       continue;
     }
-    const auto wake = std::min(round_open_ ? round_deadline_ : Clock::time_point::max(),
-                               Clock::now() + std::chrono::milliseconds(20));
+    if (round_open_ && Clock::now() >= round_resend_) {
+      // Best-effort sensing and command: repeat the sensing of the agents still silent. The
+      // sensing writers belong to whoever holds drive_mutex_ (mutex_ after it, as in drive()).
+      lock.unlock();
+      {
+        std::lock_guard<std::mutex> driving(drive_mutex_);
+        std::vector<int> silent;
+        {
+          std::lock_guard<std::mutex> relock(mutex_);
+          if (round_open_) silent = unanswered_locked(round_step_, round_stage_);
+          round_resend_ = Clock::now() + kResendPeriod;
+        }
+        resend_sensing(silent);
+      }
+      lock.lock();
+      continue;
+    }
+    const auto wake = std::min({round_open_ ? round_deadline_ : Clock::time_point::max(),
+                                round_open_ ? round_resend_ : Clock::time_point::max(),
+                                Clock::now() + std::chrono::milliseconds(20)});
     changed_.wait_until(lock, wake);
   }
   lock.unlock();
@@ -656,7 +710,7 @@ nlohmann::json WorldNode::finish(long steps, bool diverged, bool interrupted) {
   publish_telemetry(true, true);
   nlohmann::json per_agent = nlohmann::json::array();
   nlohmann::json lost = nlohmann::json::array();
-  std::uint64_t late = 0, stale = 0, missing = 0, deadline = 0, rejected = 0;
+  std::uint64_t late = 0, stale = 0, missing = 0, deadline = 0, rejected = 0, resent = 0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     for (size_t i = 0; i < agents_.size(); ++i) {
@@ -671,6 +725,7 @@ nlohmann::json WorldNode::finish(long steps, bool diverged, bool interrupted) {
                            {"deadline_missed", s.deadline_missed}});
     }
     rejected = rejected_;
+    resent = resent_;
   }
   recorder_.event({{"event", "command_totals"}, {"agents", per_agent}, {"rejected", rejected}},
                   world_.time());
@@ -689,6 +744,7 @@ nlohmann::json WorldNode::finish(long steps, bool diverged, bool interrupted) {
       {"missing_commands", missing},
       {"deadlines_missed", deadline},
       {"rejected_samples", rejected},
+      {"sensing_resent", resent},
       {"domain", participant_.domain()},
   };
   if (scenario_.runtime.mode == Mode::kRealtime) extra["rate_hz"] = scenario_.runtime.rate_hz;

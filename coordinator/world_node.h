@@ -104,6 +104,13 @@ class WorldNode {
   std::vector<Twist> exchange(const WorldModel& model, long step, int stage,
                               const std::atomic<bool>& stop);
   void publish_sensing(const WorldModel& model, long step, int stage);
+  /// With mutex_ held: the live, responsive agents without a command for (step, stage).
+  std::vector<int> unanswered_locked(long step, int stage) const;
+  /// Writes the open round's sensing again to `agents` (the owner of the writers calls it).
+  void resend_sensing(const std::vector<int>& agents);
+  /// Sensing and command are best effort: a round not answered this long after its sensing
+  /// went out gets the sensing of its silent agents again (and again, until the step timeout).
+  static constexpr std::chrono::milliseconds kResendPeriod{10};
   /// Opens the driven round of `step` (deadline from runtime.step_timeout_s) and publishes its
   /// sensing. The caller holds drive_mutex_.
   void open_round(long step);
@@ -151,6 +158,8 @@ class WorldNode {
   std::exception_ptr driven_error_;
   const std::atomic<bool>* stop_ = nullptr;
   Clock::time_point round_started_, round_published_, round_answered_, round_deadline_;
+  Clock::time_point round_resend_;  // next repeat of the open round's sensing (driven)
+  std::uint64_t resent_ = 0;        // sensing samples written again (under mutex_)
   std::mutex drive_mutex_;
   std::vector<Twist> driven_commands_;
   std::vector<msg::Sensing> sensing_samples_;  // reused every round: no per-step allocation

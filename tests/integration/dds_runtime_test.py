@@ -219,6 +219,32 @@ def case_lockstep_equals_sim(args):
           "every agent answers every step")
 
 
+def case_lockstep_lost_samples(args):
+    """Lockstep over best-effort sensing/command: every agent ignores every 101st sensing
+    sample it receives (SEXTANT_TEST_DROP_SENSING_EVERY, as if lost in transport); the world
+    repeats the round to the silent agents and the run still equals `sim` bit for bit."""
+    scenario = os.path.join(args.source_dir, FIG12)
+    run_out, sim_out = os.path.join(args.work, "run"), os.path.join(args.work, "sim")
+    every = 101
+    os.environ["SEXTANT_TEST_DROP_SENSING_EVERY"] = str(every)
+    try:
+        watched_run(args, scenario, run_out)
+    finally:
+        del os.environ["SEXTANT_TEST_DROP_SENSING_EVERY"]
+    sim(args, scenario, sim_out)
+    s = summary(run_out)
+    check(s["converged"] and s["agents_lost"] == [] and s["deadlines_missed"] == 0, str(s))
+    # Each agent receives at least 3000 samples, so it ignores at least 3000 // 101 of them,
+    # and each one ignored is sent again.
+    check(s["sensing_resent"] >= 8 * (3000 // every),
+          f"sensing_resent = {s['sensing_resent']}, expected at least {8 * (3000 // every)}")
+    with open(os.path.join(run_out, "trajectory.csv"), "rb") as a, \
+            open(os.path.join(sim_out, "trajectory.csv"), "rb") as b:
+        check(a.read() == b.read(), "trajectory.csv of the lossy run differs from `sim`'s")
+    check(all(e["commands"] == 3000 for e in events(run_out)[-1]["agents"]),
+          "every agent's command of every step was applied")
+
+
 def case_realtime_converges(args):
     """Fig. 12 on the wall clock (500 Hz, dt 0.01): converges within tolerance."""
     scenario = variant(args, "realtime", runtime="{mode: realtime, rate_hz: 500, "
@@ -358,6 +384,7 @@ def case_agent_crash(args):
 
 CASES = {
     "lockstep_equals_sim": case_lockstep_equals_sim,
+    "lockstep_lost_samples": case_lockstep_lost_samples,
     "realtime_converges": case_realtime_converges,
     "frame_rotation": case_frame_rotation,
     "sigint_cleanup": case_sigint,

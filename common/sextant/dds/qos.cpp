@@ -1,5 +1,8 @@
 #include "sextant/dds/qos.h"
 
+#include <fastdds/rtps/common/LocatorWithMask.hpp>
+
+
 namespace sextant::dds {
 
 namespace dds = eprosima::fastdds::dds;
@@ -13,16 +16,13 @@ bool keyed(TopicKind topic) {
          topic == TopicKind::kStatus;
 }
 
-bool reliable(TopicKind topic, Mode mode) {
-  switch (topic) {
-    case TopicKind::kSensing:
-    case TopicKind::kCommand:
-      // Lockstep waits for every answer: a lost sample must be repaired, not skipped. In
-      // realtime a late sample is worth less than the next one.
-      return mode == Mode::kLockstep;
-    default:
-      return true;
-  }
+bool reliable(TopicKind topic) {
+  // Sensing and command are BEST_EFFORT in both modes. Realtime: a late sample is worth less
+  // than the next one. Lockstep: the world repeats a round's sensing to every agent that has
+  // not answered within WorldNode::kResendPeriod and an agent answers a repeated sample again,
+  // so a lost sample costs one resend period; DDS reliability would cost heartbeats,
+  // ACKNACKs and timer wake-ups on every sample (docs/performance.md, "Distributed runtime").
+  return topic != TopicKind::kSensing && topic != TopicKind::kCommand;
 }
 
 bool transient_local(TopicKind topic) {
@@ -32,9 +32,9 @@ bool transient_local(TopicKind topic) {
 }
 
 template <class Qos>
-void common(Qos& qos, TopicKind topic, Mode mode) {
+void common(Qos& qos, TopicKind topic) {
   qos.reliability().kind =
-      reliable(topic, mode) ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
+      reliable(topic) ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
   qos.durability().kind = transient_local(topic) ? dds::TRANSIENT_LOCAL_DURABILITY_QOS
                                                  : dds::VOLATILE_DURABILITY_QOS;
   qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
@@ -52,19 +52,23 @@ void common(Qos& qos, TopicKind topic, Mode mode) {
 
 }  // namespace
 
-dds::DataWriterQos writer_qos(TopicKind topic, Mode mode) {
+dds::DataWriterQos writer_qos(TopicKind topic, Mode /*mode: the same QoS in both modes*/) {
   dds::DataWriterQos qos = dds::DATAWRITER_QOS_DEFAULT;
-  common(qos, topic, mode);
+  common(qos, topic);
   if (topic == TopicKind::kTelemetry) qos.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
   qos.reliable_writer_qos().times.heartbeatPeriod = seconds(kHeartbeatSeconds);
-  if (topic == TopicKind::kSensing || topic == TopicKind::kCommand) {
-    // No heartbeat piggybacked on the samples: with KEEP_LAST 1 Fast DDS 2.9 adds one to
-    // nearly every sample, and each one costs an ACKNACK back and a wake-up of the event and
-    // receive threads on both sides, several per agent and lockstep step. Still RELIABLE: the
-    // periodic heartbeat (kHeartbeatSeconds) finds and repairs a lost sample.
-    qos.reliable_writer_qos().disable_heartbeat_piggyback = true;
-  }
   qos.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
+  // Fast DDS 2.9.1 sends every sample of a BEST_EFFORT writer twice to a reader on the same
+  // host, over SHM and over UDP: StatelessWriter::matched_reader_add filters the reader's
+  // locators against the writer's own listening locators, which only reliable writers have
+  // (fixed upstream by eProsima/Fast-DDS#3656). An SHM entry at externality 0, cost 0 lets
+  // the filter keep the SHM locators of a same-host reader and drop its UDP ones; a reader on
+  // another host announces no usable SHM locator and keeps its UDP ones. Reliable writers
+  // replace this entry with their listening locators (the same outcome).
+  eprosima::fastdds::rtps::LocatorWithMask shm;
+  shm.kind = LOCATOR_KIND_SHM;
+  shm.mask(128);
+  qos.endpoint().external_unicast_locators[0][0].push_back(shm);
   if (topic == TopicKind::kStatus) {
     // Asserted by the agent's own main loop (AgentNode::run), so that a hung agent is lost
     // as surely as a dead one.
@@ -75,9 +79,9 @@ dds::DataWriterQos writer_qos(TopicKind topic, Mode mode) {
   return qos;
 }
 
-dds::DataReaderQos reader_qos(TopicKind topic, Mode mode) {
+dds::DataReaderQos reader_qos(TopicKind topic, Mode /*mode*/) {
   dds::DataReaderQos qos = dds::DATAREADER_QOS_DEFAULT;
-  common(qos, topic, mode);
+  common(qos, topic);
   if (topic == TopicKind::kTelemetry) qos.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
   if (topic == TopicKind::kStatus) {
     qos.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;

@@ -4,14 +4,14 @@
 // | topic          | reliability            | durability      | history        |
 // |----------------|------------------------|-----------------|----------------|
 // | formation_spec | RELIABLE               | TRANSIENT_LOCAL | KEEP_LAST 1/agent |
-// | sensing/<i>    | lockstep RELIABLE, realtime BEST_EFFORT | VOLATILE | KEEP_LAST 1 |
-// | command        | lockstep RELIABLE, realtime BEST_EFFORT | VOLATILE | KEEP_LAST 1/agent |
+// | sensing/<i>    | BEST_EFFORT; lockstep repeats unanswered rounds (WorldNode) | VOLATILE | KEEP_LAST 1 |
+// | command        | BEST_EFFORT            | VOLATILE        | KEEP_LAST 1/agent |
 // | agent_status   | RELIABLE, liveliness MANUAL_BY_TOPIC lease 1 s | TRANSIENT_LOCAL | KEEP_LAST 1/agent |
 // | telemetry      | writer RELIABLE (readers may be BEST_EFFORT) | VOLATILE | KEEP_LAST 1 |
 //
 // Reliable writers send heartbeats every 20 ms (the 3 s default is far too slow for a control
-// loop that loses a packet); sensing and command writers piggyback none on their samples (one
-// ACKNACK round less per sample). Keyed topics lift the default limit of 10 instances.
+// loop that loses a packet). Keyed topics lift the default limit of 10 instances. The mode
+// argument is kept for QoS that may differ by mode; today both modes get the same.
 
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
