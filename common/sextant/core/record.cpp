@@ -1,5 +1,7 @@
 #include "sextant/core/record.h"
 
+#include <charconv>
+
 #include <Eigen/SVD>
 #include <cmath>
 #include <filesystem>
@@ -92,18 +94,54 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& out_dir,
   errors_ << "t,bearing_error,sync_error\n" << std::setprecision(17);
 }
 
+namespace {
+
+/// Appends x as printf("%.17g") would write it (what `ostream << setprecision(17)` writes),
+/// through std::to_chars: several times faster than the stream on the lockstep world's
+/// critical path, and the same bytes.
+void append(std::string& out, double x) {
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, x,
+                                    std::chars_format::general, 17);
+  out.append(buffer, result.ptr);
+}
+
+void append(std::string& out, int x) {
+  char buffer[16];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, x);
+  out.append(buffer, result.ptr);
+}
+
+}  // namespace
+
 void RunRecorder::write_rows(double t, const WorldState& state) {
   const int d = state.dimension();
+  row_.clear();
   for (int i = 0; i < state.agents(); ++i) {
     // Dimensions above 3 (law (8) only, attitudes constant) keep the first three coordinates.
     const Eigen::Vector4d q = d <= 3 ? quaternion_from_rotation(lift_to_3d(state.orientations[i]))
                                      : Eigen::Vector4d(1.0, 0.0, 0.0, 0.0);
-    trajectory_ << t << ',' << i << ',' << state.positions(0, i) << ',' << state.positions(1, i)
-                << ',' << (d >= 3 ? state.positions(2, i) : 0.0) << ',' << q(0) << ',' << q(1)
-                << ',' << q(2) << ',' << q(3) << '\n';
+    const double values[] = {state.positions(0, i), state.positions(1, i),
+                             d >= 3 ? state.positions(2, i) : 0.0, q(0), q(1), q(2), q(3)};
+    append(row_, t);
+    row_ += ',';
+    append(row_, i);
+    for (double v : values) {
+      row_ += ',';
+      append(row_, v);
+    }
+    row_ += '\n';
   }
+  trajectory_.write(row_.data(), static_cast<std::streamsize>(row_.size()));
   const FormationErrors e = formation_errors(scenario_, state);
-  errors_ << t << ',' << e.bearing << ',' << e.sync << '\n';
+  row_.clear();
+  append(row_, t);
+  row_ += ',';
+  append(row_, e.bearing);
+  row_ += ',';
+  append(row_, e.sync);
+  row_ += '\n';
+  errors_.write(row_.data(), static_cast<std::streamsize>(row_.size()));
 }
 
 void RunRecorder::observe(long step, double t, const WorldState& state, bool last) {

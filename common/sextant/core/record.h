@@ -64,6 +64,7 @@ class RunRecorder {
   std::ofstream trajectory_;
   std::ofstream events_;
   std::ofstream errors_;
+  std::string row_;  // rows being formatted (write_rows), reused
   WorldState initial_;
   double min_distance_;
   double last_recorded_t_ = -1.0;
