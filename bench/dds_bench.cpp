@@ -8,8 +8,12 @@
 //                     (world publishes Sensing(k) -> every Command(k) back -> integrate ->
 //                     record), the exchange alone, and the start-up time until every agent
 //                     matched.
+// The second argument of both is a SCHED_RR priority (0: normal scheduling): the round trip's
+// two processes, or `sextant run --rt-priority` for the world and the agents, so that each
+// lockstep row has its baseline under the same scheduling.
 // The pong side of the round trip is this program re-executed with --pong.
 #include <benchmark/benchmark.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -110,9 +114,35 @@ int pong_main() {
   return 0;
 }
 
-// Raw round trips (p50, us) of this run: the baseline of LockstepStep.
-double g_raw_p50_us = 0.0;     // driven: next ping from the pong's listener (as the world)
-double g_raw_cv_p50_us = 0.0;  // main thread writes, waits on a condition variable
+// Raw round trips (p50, us) of this run, per scheduling (index: SCHED_RR priority > 0): the
+// baseline of LockstepStep.
+double g_raw_p50_us[2] = {0.0, 0.0};     // driven: next ping from the listener (as the world)
+double g_raw_cv_p50_us[2] = {0.0, 0.0};  // main thread writes, waits on a condition variable
+
+/// SCHED_RR at `priority` for the calling thread while in scope (0: nothing); threads and
+/// processes started meanwhile inherit it.
+class RealtimeScope {
+ public:
+  RealtimeScope(benchmark::State& state, int priority) {
+    if (priority <= 0) return;
+    sched_param p{};
+    p.sched_priority = priority;
+    if (::sched_setscheduler(0, SCHED_RR, &p) != 0) {
+      state.SkipWithError("SCHED_RR not permitted (needs root, CAP_SYS_NICE or RLIMIT_RTPRIO)");
+      return;
+    }
+    active_ = true;
+  }
+  ~RealtimeScope() {
+    if (!active_) return;
+    sched_param p{};
+    ::sched_setscheduler(0, SCHED_OTHER, &p);
+  }
+  bool failed(const benchmark::State& state) const { return state.error_occurred(); }
+
+ private:
+  bool active_ = false;
+};
 
 /// range(0) = 0: the main thread writes the ping and waits on a condition variable for the
 /// pong (the runtime before the driven lockstep); 1: driven, the next ping is written from the
@@ -120,6 +150,9 @@ double g_raw_cv_p50_us = 0.0;  // main thread writes, waits on a condition varia
 /// then 5000 measured.
 void RawRoundTrip(benchmark::State& state) {
   const bool driven = state.range(0) == 1;
+  const int priority = static_cast<int>(state.range(1));
+  RealtimeScope realtime(state, priority);
+  if (realtime.failed(state)) return;
   const int warm = 200, measured = 5000, total = warm + measured;
   const pid_t child = ::fork();
   if (child == 0) {
@@ -191,12 +224,12 @@ void RawRoundTrip(benchmark::State& state) {
   ::waitpid(child, &status, 0);  // the pong leaves when the ping participant is gone
   std::sort(rtts.begin(), rtts.end());
   const double p50 = rtts[rtts.size() / 2];
-  (driven ? g_raw_p50_us : g_raw_cv_p50_us) = p50 * 1e6;
+  (driven ? g_raw_p50_us : g_raw_cv_p50_us)[priority > 0] = p50 * 1e6;
   state.counters["p50_us"] = p50 * 1e6;
   state.counters["p90_us"] = rtts[rtts.size() * 9 / 10] * 1e6;
   state.counters["p99_us"] = rtts[rtts.size() * 99 / 100] * 1e6;
 }
-BENCHMARK(RawRoundTrip)->Arg(0)->Arg(1)->UseManualTime()->Iterations(1)
+BENCHMARK(RawRoundTrip)->ArgsProduct({{0, 1}, {0, 1}})->UseManualTime()->Iterations(1)
     ->Unit(benchmark::kMicrosecond);
 
 /// A bearing-rigid 3-D formation of n agents: vertex i >= 1 sees up to three predecessors
@@ -227,6 +260,7 @@ std::string formation_scenario(int n, long steps) {
 
 void LockstepStep(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
+  const int priority = static_cast<int>(state.range(1));
   const long steps = 1000;
   const std::string dir =
       (std::filesystem::temp_directory_path() / ("sextant-dds-bench-" + std::to_string(::getpid())))
@@ -239,7 +273,8 @@ void LockstepStep(benchmark::State& state) {
     const std::string out = dir + "/run-" + std::to_string(n);
     const std::string command = std::string("'") + SEXTANT_CLI + "' run '" + scenario +
                                 "' --out '" + out + "' --quiet --no-plot --domain " +
-                                std::to_string(bench_domain() + 1) + " > '" + dir +
+                                std::to_string(bench_domain() + 1) + " --rt-priority " +
+                                std::to_string(priority) + " > '" + dir +
                                 "/run.log' 2>&1";
     if (std::system(command.c_str()) != 0) {
       state.SkipWithError(("sextant run failed; see " + dir + "/run.log").c_str());
@@ -254,11 +289,12 @@ void LockstepStep(benchmark::State& state) {
   }
   state.counters["startup_s"] = startup_s;
   state.counters["exchange_us"] = exchange_us;
-  if (g_raw_p50_us > 0.0) state.counters["x_raw_rtt"] = step_us / g_raw_p50_us;
-  if (g_raw_cv_p50_us > 0.0) state.counters["x_raw_rtt_cv"] = step_us / g_raw_cv_p50_us;
+  const double raw = g_raw_p50_us[priority > 0], raw_cv = g_raw_cv_p50_us[priority > 0];
+  if (raw > 0.0) state.counters["x_raw_rtt"] = step_us / raw;
+  if (raw_cv > 0.0) state.counters["x_raw_rtt_cv"] = step_us / raw_cv;
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(LockstepStep)->Arg(2)->Arg(8)->Arg(32)->UseManualTime()->Iterations(1)
+BENCHMARK(LockstepStep)->ArgsProduct({{2, 8, 32}, {0, 1}})->UseManualTime()->Iterations(1)
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

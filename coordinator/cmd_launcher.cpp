@@ -1,6 +1,7 @@
 // Process supervision for `sextant run` (launcher.h). Named cmd_* so that it is globbed into
 // the CLI library like cmd_common.cpp.
 #include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
 #include <sys/file.h>
@@ -46,8 +47,17 @@ ProcessGroup::~ProcessGroup() {
   if (!running_.empty()) terminate_all(std::chrono::milliseconds(2000));
 }
 
+bool can_use_realtime_priority(int priority) {
+  sched_param realtime{};
+  realtime.sched_priority = priority;
+  if (::sched_setscheduler(0, SCHED_RR, &realtime) != 0) return false;
+  sched_param normal{};
+  ::sched_setscheduler(0, SCHED_OTHER, &normal);
+  return true;
+}
+
 pid_t ProcessGroup::spawn(const std::string& label, const std::vector<std::string>& argv,
-                          const std::string& log_file) {
+                          const std::string& log_file, int rt_priority) {
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
@@ -70,6 +80,11 @@ pid_t ProcessGroup::spawn(const std::string& label, const std::vector<std::strin
         ::dup2(fd, STDOUT_FILENO);
         ::dup2(fd, STDERR_FILENO);
       }
+    }
+    if (rt_priority > 0) {
+      sched_param realtime{};
+      realtime.sched_priority = rt_priority;
+      ::sched_setscheduler(0, SCHED_RR, &realtime);  // not permitted: stays SCHED_OTHER
     }
     ::execv(args[0], args.data());
     ::_exit(127);
@@ -166,7 +181,24 @@ bool ShmJanitor::is_port_of_domain(const std::string& name) const {
   return number >= base && number < base + 250;
 }
 
-std::vector<std::string> ShmJanitor::clean() const {
+long ShmJanitor::datasharing_pid_bits(const std::string& name) {
+  static const std::regex pool(
+      R"(^fast_datasharing_(?:[0-9a-f]{2}\.){4}([0-9a-f]{2})\.([0-9a-f]{2})\.(?:[0-9a-f]{2}\.){5})"
+      R"([0-9a-f]{2}_[0-9a-f.]+$)");
+  std::smatch m;
+  if (!std::regex_match(name, m, pool)) return -1;
+  return std::stol(m[1].str(), nullptr, 16) | (std::stol(m[2].str(), nullptr, 16) << 8);
+}
+
+std::vector<pid_t> ProcessGroup::spawned_pids() const {
+  std::vector<pid_t> pids;
+  for (const auto& [pid, label] : labels_) pids.push_back(pid);
+  return pids;
+}
+
+std::vector<std::string> ShmJanitor::clean(const std::vector<pid_t>& pids) const {
+  std::set<long> pid_bits;
+  for (pid_t pid : pids) pid_bits.insert(static_cast<long>(pid) & 0xFFFF);
   static const std::regex segment(R"(^fastrtps_[0-9a-f]{16}(_el)?$)");
   static const std::regex port_number(R"(fastrtps_port(\d+))");
   std::vector<std::string> removed;
@@ -184,6 +216,8 @@ std::vector<std::string> ShmJanitor::clean() const {
     } else if (before_.count(name) == 0 && std::regex_match(name, segment)) {
       const std::string base = name.substr(0, 25);  // fastrtps_ + 16 hex digits
       if (!lock_held(dir / (base + "_el"))) remove(name);
+    } else if (before_.count(name) == 0 && pid_bits.count(datasharing_pid_bits(name)) != 0) {
+      remove(name);  // a pool of a writer of this run (all of them have ended)
     }
   }
   return removed;

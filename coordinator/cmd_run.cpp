@@ -20,6 +20,7 @@
 #include "run_output.h"
 #include "sextant/core/error.h"
 #include "sextant/core/scenario.h"
+#include "sextant/dds/convert.h"
 #include "sextant/dds/participant.h"
 
 namespace sextant::cli {
@@ -41,6 +42,7 @@ struct RunOptions {
   bool no_plot = false;
   bool quiet = false;
   bool record_commands = false;
+  int rt_priority = 0;  // SCHED_RR priority of the world and the agents; 0: normal scheduling
 };
 
 std::uint64_t new_run_id() {
@@ -81,6 +83,7 @@ int supervise(const RunOptions& options, const Scenario& scenario, int domain,
   g_interrupts = 0;
 
   int code = 1;
+  std::vector<pid_t> spawned;
   {
     ProcessGroup children;
     std::vector<std::string> world_args = {world_binary, options.scenario, "--out", out,
@@ -91,14 +94,14 @@ int supervise(const RunOptions& options, const Scenario& scenario, int domain,
     if (!options.mode.empty()) world_args.insert(world_args.end(), {"--mode", options.mode});
     if (options.quiet) world_args.push_back("--quiet");
     if (options.record_commands) world_args.push_back("--record-commands");
-    const pid_t world = children.spawn("world", world_args);
+    const pid_t world = children.spawn("world", world_args, "", options.rt_priority);
     std::vector<pid_t> agents;
     for (int i = 0; i < scenario.agents() && g_interrupts == 0; ++i) {
       std::vector<std::string> args = {agent_binary, "--agent", std::to_string(i)};
       args.insert(args.end(), common.begin(), common.end());
       agents.push_back(
           children.spawn("agent " + std::to_string(i), args,
-                         logs + "/agent-" + std::to_string(i) + ".log"));
+                         logs + "/agent-" + std::to_string(i) + ".log", options.rt_priority));
       // Stagger start-up a little: a discovery storm of many participants at once has hit
       // an internal assert of Fast DDS 2.9 (DESIGN.md).
       std::this_thread::sleep_for(std::chrono::milliseconds(scenario.agents() > 16 ? 20 : 5));
@@ -143,8 +146,9 @@ int supervise(const RunOptions& options, const Scenario& scenario, int domain,
       children.terminate_all(std::chrono::milliseconds(2000));
     }
     if (g_interrupts > 0) code = code == 0 ? 1 : code;
+    spawned = children.spawned_pids();
   }
-  const std::vector<std::string> removed = janitor.clean();
+  const std::vector<std::string> removed = janitor.clean(spawned);
   if (!removed.empty()) {
     spdlog::debug("removed {} shared-memory files left by the run", removed.size());
   }
@@ -177,9 +181,20 @@ void add_run(CLI::App& app, Context& context) {
   run->add_flag("--quiet", options->quiet, "Print only the final summary line");
   run->add_flag("--record-commands", options->record_commands,
                 "Also write every applied body-frame command to DIR/commands.csv");
+  run->add_option("--rt-priority", options->rt_priority,
+                  "Run the world and every agent with SCHED_RR at this priority (1-99; needs "
+                  "root, CAP_SYS_NICE or RLIMIT_RTPRIO; 0: normal scheduling)")
+      ->check(CLI::Range(0, 99));
   run->callback([options, &context] {
     Scenario scenario = load_scenario(options->scenario);
+    if (options->rt_priority > 0 && !can_use_realtime_priority(options->rt_priority)) {
+      spdlog::warn("--rt-priority {}: SCHED_RR is not permitted here (needs root, "
+                   "CAP_SYS_NICE or RLIMIT_RTPRIO); running with normal scheduling",
+                   options->rt_priority);
+      options->rt_priority = 0;
+    }
     require_rigid_target(scenario.formation, options->allow_flexible);
+    dds::require_fits_topics(scenario);
     if (!scenario.faults.empty()) {
       spdlog::warn("{}: faults: {} scripted fault(s) are parsed but not yet injected by the "
                    "runtime; the run goes without them", scenario.path, scenario.faults.size());

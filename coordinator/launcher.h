@@ -32,13 +32,17 @@ class ProcessGroup {
   ProcessGroup(const ProcessGroup&) = delete;
   ProcessGroup& operator=(const ProcessGroup&) = delete;
 
-  /// Starts argv[0] with argv; stdout and stderr go to `log_file` (empty: inherited).
+  /// Starts argv[0] with argv; stdout and stderr go to `log_file` (empty: inherited). With
+  /// rt_priority in [1, 99] the child runs SCHED_RR at that priority (its threads inherit it);
+  /// check can_use_realtime_priority() first, a child that may not just runs SCHED_OTHER.
   pid_t spawn(const std::string& label, const std::vector<std::string>& argv,
-              const std::string& log_file = "");
+              const std::string& log_file = "", int rt_priority = 0);
   /// Children that ended since the last call (non-blocking).
   std::vector<Exit> reap();
   bool running(pid_t pid) const { return running_.count(pid) != 0; }
   std::vector<pid_t> running_pids() const { return {running_.begin(), running_.end()}; }
+  /// Every child ever started, running or not.
+  std::vector<pid_t> spawned_pids() const;
   /// Sends `signal` to one running child.
   void signal(pid_t pid, int signal) const;
   /// Waits until every child ended or `grace` passed; returns true if none is left.
@@ -51,15 +55,25 @@ class ProcessGroup {
   std::vector<std::pair<pid_t, std::string>> labels_;
 };
 
+/// Whether this process may start children with SCHED_RR at `priority` (root, CAP_SYS_NICE
+/// or RLIMIT_RTPRIO): tried on the calling thread and undone.
+bool can_use_realtime_priority(int priority);
+
 /// Fast DDS SHM files (/dev/shm) of one run. Created before the run's processes start, it
-/// notes what exists; clean() (after every process of the run ended) removes the files the run
-/// left behind: the port files of the run's domain and the segments created meanwhile, each
-/// only when no live process holds its lock (as `fastdds shm clean` decides), so concurrent
-/// runs on other domains are not touched.
+/// notes what exists; clean(pids) (after every process of the run ended) removes the files the
+/// run left behind: the port files of the run's domain and the transport segments created
+/// meanwhile, each only when no live process holds its lock (as `fastdds shm clean` decides),
+/// and the data-sharing pools created meanwhile by one of `pids` (their names carry the
+/// writer's GUID prefix, whose bytes 4-5 are the low 16 bits of its pid; they have no lock
+/// file), so concurrent runs on other domains are not touched.
 class ShmJanitor {
  public:
   explicit ShmJanitor(int domain, std::string directory = "/dev/shm");
-  std::vector<std::string> clean() const;
+  std::vector<std::string> clean(const std::vector<pid_t>& pids) const;
+
+  /// The pid bits (low 16) of the writer of a data-sharing pool file
+  /// fast_datasharing_<GUID prefix, 12 dotted hex octets>_<entity id>; -1 if not one.
+  static long datasharing_pid_bits(const std::string& name);
 
  private:
   bool is_port_of_domain(const std::string& name) const;

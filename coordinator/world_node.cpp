@@ -40,7 +40,7 @@ WorldNode::WorldNode(const Scenario& scenario, const WorldOptions& options)
       world_(scenario),
       recorder_(scenario, options.out_dir, mode_name(scenario.runtime.mode)),
       steps_(scenario.steps()),
-      participant_(participant_options(options)),
+      participant_((dds::require_fits_topics(scenario), participant_options(options))),
       agents_(static_cast<size_t>(scenario.agents())) {
   started_ = Clock::now();
   const Mode mode = scenario.runtime.mode;
@@ -135,6 +135,9 @@ void WorldNode::on_command(const msg::Command& sample) {
   slot.twist = std::move(twist);
   slot.received = now;
   ++slot.commands;
+  if (std::isfinite(sample.compute_time_s()) && sample.compute_time_s() >= 0.0) {
+    agent_compute_s_ += sample.compute_time_s();
+  }
   if (!slot.responsive) {
     slot.responsive = true;
     queue_event({{"event", "agent_responsive"}, {"agent", sample.agent()},
@@ -711,6 +714,8 @@ nlohmann::json WorldNode::finish(long steps, bool diverged, bool interrupted) {
   nlohmann::json per_agent = nlohmann::json::array();
   nlohmann::json lost = nlohmann::json::array();
   std::uint64_t late = 0, stale = 0, missing = 0, deadline = 0, rejected = 0, resent = 0;
+  std::uint64_t commands = 0;
+  double agent_compute_s = 0.0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     for (size_t i = 0; i < agents_.size(); ++i) {
@@ -720,12 +725,14 @@ nlohmann::json WorldNode::finish(long steps, bool diverged, bool interrupted) {
       stale += s.stale;
       missing += s.missing;
       deadline += s.deadline_missed;
+      commands += s.commands;
       per_agent.push_back({{"agent", static_cast<int>(i)}, {"commands", s.commands},
                            {"late", s.late}, {"stale", s.stale}, {"missing", s.missing},
                            {"deadline_missed", s.deadline_missed}});
     }
     rejected = rejected_;
     resent = resent_;
+    agent_compute_s = agent_compute_s_;
   }
   recorder_.event({{"event", "command_totals"}, {"agents", per_agent}, {"rejected", rejected}},
                   world_.time());
@@ -745,6 +752,8 @@ nlohmann::json WorldNode::finish(long steps, bool diverged, bool interrupted) {
       {"deadlines_missed", deadline},
       {"rejected_samples", rejected},
       {"sensing_resent", resent},
+      {"agent_compute_us", commands > 0 ? 1e6 * agent_compute_s / static_cast<double>(commands)
+                                        : 0.0},
       {"domain", participant_.domain()},
   };
   if (scenario_.runtime.mode == Mode::kRealtime) extra["rate_hz"] = scenario_.runtime.rate_hz;

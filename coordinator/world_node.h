@@ -160,6 +160,7 @@ class WorldNode {
   Clock::time_point round_started_, round_published_, round_answered_, round_deadline_;
   Clock::time_point round_resend_;  // next repeat of the open round's sensing (driven)
   std::uint64_t resent_ = 0;        // sensing samples written again (under mutex_)
+  double agent_compute_s_ = 0.0;    // sum of the agents' reported compute times (under mutex_)
   std::mutex drive_mutex_;
   std::vector<Twist> driven_commands_;
   std::vector<msg::Sensing> sensing_samples_;  // reused every round: no per-step allocation

@@ -82,6 +82,12 @@ class RunWatcher(threading.Thread):
                         target = os.readlink(f"/proc/{pid}/fd/{fd}")
                         if target.startswith(SHM + "/"):
                             self.shm.add(os.path.basename(target))
+                    # Data-sharing pools are mapped, their descriptors closed: read the maps.
+                    with open(f"/proc/{pid}/maps") as maps:
+                        for line in maps:
+                            path = line.split(maxsplit=5)[-1].strip()
+                            if path.startswith(SHM + "/"):
+                                self.shm.add(os.path.basename(path).replace(" (deleted)", ""))
                 except OSError:
                     pass
             time.sleep(0.05)
@@ -112,6 +118,8 @@ def assert_nothing_left(watcher, domain):
     leftovers += [f for f in os.listdir(SHM) if port_of_domain(f, domain)]
     check(not leftovers, f"shared-memory files of the run left in {SHM}: {sorted(set(leftovers))}")
     check(watcher.shm, "the watcher saw no SHM file of the run: the check itself is broken")
+    check(any(n.startswith("fast_datasharing_") for n in watcher.shm),
+          "the watcher saw no data-sharing pool of the run: sensing/command not data-shared?")
 
 
 # --- scenarios ----------------------------------------------------------------------------
@@ -344,7 +352,9 @@ def case_sigint(args):
     out = os.path.join(args.work, "run")
     watcher = RunWatcher(args.domain)
     watcher.start()
-    process = start_run(args, os.path.join(args.source_dir, FIG12), out)
+    # 30000 steps: still running half a second after the start however fast steps are.
+    scenario = variant(args, "sigint", integration="{dt: 0.01, duration: 300.0}")
+    process = start_run(args, scenario, out)
     wait_for_event(out, "all_matched")
     time.sleep(0.5)
     process.send_signal(signal.SIGINT)  # our own child, by its pid
@@ -352,7 +362,7 @@ def case_sigint(args):
     watcher.stop()
     check(code == 1, f"interrupted run exited {code}, expected 1:\n{output}")
     s = summary(out)
-    check(s["interrupted"] and 0 < s["steps"] < 3000, f"summary after Ctrl-C: {s}")
+    check(s["interrupted"] and 0 < s["steps"] < 30000, f"summary after Ctrl-C: {s}")
     check(any(e.get("event") == "interrupted" for e in events(out)), "interrupted event")
     assert_nothing_left(watcher, args.domain)
 
@@ -360,7 +370,9 @@ def case_sigint(args):
 def case_agent_crash(args):
     """An agent killed (SIGKILL) mid-run: the world notices by liveliness, finishes without it,
     exits 1 (an agent lost for good), and the dead agent's SHM files are cleaned too."""
-    scenario = variant(args, "crash", integration="{dt: 0.01, duration: 8.0}")
+    # Long enough (15000 steps, several seconds) that the kill lands mid-run however fast
+    # lockstep steps are.
+    scenario = variant(args, "crash", integration="{dt: 0.01, duration: 150.0}")
     out = os.path.join(args.work, "run")
     watcher = RunWatcher(args.domain)
     watcher.start()
@@ -376,7 +388,7 @@ def case_agent_crash(args):
     watcher.stop()
     check(code == 1, f"run with a crashed agent exited {code}, expected 1:\n{output}")
     s = summary(out)
-    check(s["agents_lost"] == [5] and s["steps"] == 800, f"summary after the crash: {s}")
+    check(s["agents_lost"] == [5] and s["steps"] == 15000, f"summary after the crash: {s}")
     lost = [e for e in events(out) if e.get("event") == "agent_lost"]
     check(len(lost) == 1 and lost[0]["agent"] == 5, f"agent_lost events: {lost}")
     assert_nothing_left(watcher, args.domain)

@@ -61,6 +61,24 @@ int rotation_coordinates(int d) { return d == 3 ? 3 : 1; }
 
 }  // namespace
 
+void require_fits_topics(const Scenario& scenario) {
+  if (scenario.dimension() > msg::kMaxDimension) {
+    throw InputError(scenario.path + ": formation.dimension: " +
+                     std::to_string(scenario.dimension()) + " is more than the distributed " +
+                     "runtime carries (at most " + std::to_string(msg::kMaxDimension) +
+                     "); use `sextant sim`");
+  }
+  for (const AgentSpec& spec : agent_specs(scenario)) {
+    if (static_cast<long>(spec.targets.size()) > msg::kMaxNeighbours) {
+      throw InputError(scenario.path + ": formation.edges: agent " +
+                       std::to_string(spec.agent) + " has " +
+                       std::to_string(spec.targets.size()) + " neighbours, the sensing topic " +
+                       "carries at most " + std::to_string(msg::kMaxNeighbours) +
+                       "; use `sextant sim`");
+    }
+  }
+}
+
 msg::FormationSpec to_message(const AgentSpec& spec, int agents, std::uint64_t run, Mode mode) {
   msg::FormationSpec m;
   m.lockstep(mode == Mode::kLockstep);

@@ -17,6 +17,11 @@
 
 namespace sextant::dds {
 
+/// Throws InputError naming the scenario unless every sample of its run fits the bounded
+/// topic types (idl/sensing.idl): dimension <= msg::kMaxDimension, every agent with at most
+/// msg::kMaxNeighbours neighbours.
+void require_fits_topics(const Scenario& scenario);
+
 msg::FormationSpec to_message(const AgentSpec& spec, int agents, std::uint64_t run, Mode mode);
 
 /// A FormationSpec sample as the agent uses it.

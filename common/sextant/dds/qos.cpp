@@ -12,8 +12,14 @@ namespace {
 eprosima::fastrtps::Duration_t seconds(double s) { return eprosima::fastrtps::Duration_t(s); }
 
 bool keyed(TopicKind topic) {
-  return topic == TopicKind::kFormationSpec || topic == TopicKind::kCommand ||
-         topic == TopicKind::kStatus;
+  return topic == TopicKind::kFormationSpec || topic == TopicKind::kStatus;
+}
+
+/// Sensing and command are bounded, unkeyed types: with preallocated writer memory Fast DDS
+/// delivers them by data sharing (DataSharingQosPolicy AUTO, the default) to readers on the
+/// same host, and through the transports to readers elsewhere.
+bool data_shared(TopicKind topic) {
+  return topic == TopicKind::kSensing || topic == TopicKind::kCommand;
 }
 
 bool reliable(TopicKind topic) {
@@ -39,9 +45,16 @@ void common(Qos& qos, TopicKind topic) {
                                                  : dds::VOLATILE_DURABILITY_QOS;
   qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
   qos.history().depth = 1;
-  // Unbounded sequences make the generated max size large (100 elements each); allocate per
-  // sample instead of preallocating that much, and keep few samples.
-  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+  if (data_shared(topic)) {
+    // Data sharing needs a bounded payload: preallocated at the type's maximum size.
+    qos.endpoint().history_memory_policy =
+        eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  } else {
+    // Unbounded sequences make the generated max size large (100 elements each); allocate
+    // per sample instead of preallocating that much, and keep few samples.
+    qos.endpoint().history_memory_policy =
+        eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+  }
   qos.resource_limits().allocated_samples = keyed(topic) ? 8 : 2;
   if (keyed(topic)) {
     qos.resource_limits().max_instances = 0;  // unlimited (default 10 < agents)
@@ -86,6 +99,12 @@ dds::DataReaderQos reader_qos(TopicKind topic, Mode /*mode*/) {
   if (topic == TopicKind::kStatus) {
     qos.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
     qos.liveliness().lease_duration = seconds(kAgentLeaseSeconds);
+  }
+  if (topic == TopicKind::kCommand) {
+    // One unkeyed topic for the commands of every agent: a round's answers may arrive
+    // together, keep them all until the listener takes them.
+    qos.history().depth = kCommandReaderDepth;
+    qos.resource_limits().allocated_samples = kCommandReaderDepth;
   }
   return qos;
 }
