@@ -144,6 +144,64 @@ TEST(DdsSamples, BadSpecIsRejected) {
 
 // A real agent process' node against a fake world: bad samples are logged and counted, the
 // good one is answered with exactly the command the core controller computes.
+/// A star: agent 0 sees `leaves` others (a generic 2-D framework, not necessarily rigid).
+std::string star_scenario(int leaves, int dimension) {
+  std::string text = "name: star\nformation:\n  dimension: " + std::to_string(dimension) +
+                     "\n  positions:\n";
+  for (int i = 0; i <= leaves; ++i) {
+    text += "    - [";
+    for (int c = 0; c < dimension; ++c) {
+      text += (c ? ", " : "") + std::to_string(c == 0 ? i : (i * (c + 3)) % 7 + 0.5 * c);
+    }
+    text += "]\n";
+  }
+  text += "  edges: [";
+  for (int i = 1; i <= leaves; ++i) text += (i > 1 ? ", [0, " : "[0, ") + std::to_string(i) + "]";
+  text += "]\ncontrol: {law: " + std::string(dimension == 3 ? "frameless" : "global") + "}\n";
+  return text;
+}
+
+TEST(DdsSamples, ScenariosBeyondTheBoundedTopicsAreRefused) {
+  // 64 neighbours fit the bounded sensing sample, 65 do not: refused naming the agent.
+  EXPECT_NO_THROW(require_fits_topics(parse_scenario_text(star_scenario(64, 3), "star.yaml")));
+  try {
+    require_fits_topics(parse_scenario_text(star_scenario(65, 3), "star.yaml"));
+    ADD_FAILURE() << "65 neighbours accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("formation.edges: agent 0 has 65 neighbours"),
+              std::string::npos)
+        << e.what();
+  }
+  // d = 8 fits (law 8 only), d = 9 does not.
+  EXPECT_NO_THROW(require_fits_topics(parse_scenario_text(star_scenario(3, 8), "d8.yaml")));
+  try {
+    require_fits_topics(parse_scenario_text(star_scenario(3, 9), "d9.yaml"));
+    ADD_FAILURE() << "d = 9 accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("formation.dimension: 9"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(DdsSamples, SensingAndCommandAreDataShareable) {
+  // Data sharing needs bounded, unkeyed types and preallocated writer memory (Fast DDS 2.9,
+  // DataWriterImpl::check_datasharing_compatible): all three hold for sensing and command.
+  msg::SensingPubSubType sensing;
+  msg::CommandPubSubType command;
+  EXPECT_TRUE(sensing.is_bounded());
+  EXPECT_TRUE(command.is_bounded());
+  EXPECT_FALSE(sensing.m_isGetKeyDefined);
+  EXPECT_FALSE(command.m_isGetKeyDefined);
+  for (TopicKind topic : {TopicKind::kSensing, TopicKind::kCommand}) {
+    for (Mode mode : {Mode::kLockstep, Mode::kRealtime}) {
+      const auto qos = writer_qos(topic, mode);
+      EXPECT_EQ(qos.endpoint().history_memory_policy,
+                eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE);
+      EXPECT_NE(qos.data_sharing().kind(), eprosima::fastdds::dds::OFF);
+    }
+  }
+}
+
 TEST(DdsAgentNode, RejectsBadSamplesAndAnswersGoodOnes) {
   agent::AgentOptions options;
   options.agent = 0;
