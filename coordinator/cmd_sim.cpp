@@ -1,5 +1,4 @@
 // `sextant sim SCENARIO --out DIR`: the in-process reference simulation (no DDS).
-#include <spdlog/spdlog.h>
 
 #include <iostream>
 
@@ -32,6 +31,7 @@ void add_sim(CLI::App& app, Context& context) {
   sim->add_flag("--quiet", options->quiet, "Print only the final summary line");
   sim->callback([options, &context] {
     const Scenario scenario = load_scenario(options->scenario);
+    check_faults_supported(scenario);  // before anything is written into --out
     require_rigid_target(scenario.formation, options->allow_flexible);
     const std::string out =
         options->out.empty() ? default_out_dir(options->scenario, "sim") : options->out;
@@ -40,11 +40,6 @@ void add_sim(CLI::App& app, Context& context) {
     recorder.event({{"event", "start"}, {"mode", "sim"}, {"agents", scenario.agents()},
                     {"steps", steps}},
                    0.0);
-    if (!scenario.faults.empty()) {
-      spdlog::warn("{}: faults: {} scripted fault(s) are not simulated by `sim` (the in-process "
-                   "reference has no transport to fault)", scenario.path, scenario.faults.size());
-      recorder.event({{"event", "faults_not_applied"}, {"count", scenario.faults.size()}}, 0.0);
-    }
     const long report_every = std::max(1L, steps / 10);
     const SimulationResult result =
         simulate(scenario, [&](long step, double t, const WorldState& state) {
@@ -56,15 +51,17 @@ void add_sim(CLI::App& app, Context& context) {
                       << std::endl;
           }
           return true;
-        });
+        },
+        [&](nlohmann::json line, double t) { recorder.event(std::move(line), t); });
     if (result.diverged) {
       recorder.observe(result.steps, result.steps * scenario.dt, result.final_state, true);
       recorder.event({{"event", "diverged"}, {"step", result.steps}},
                      result.steps * scenario.dt);
     }
     recorder.event({{"event", "end"}, {"steps", result.steps}}, result.steps * scenario.dt);
-    const nlohmann::json summary =
-        recorder.finish(result.final_state, result.steps, {{"diverged", result.diverged}});
+    nlohmann::json extra = {{"diverged", result.diverged}};
+    if (!result.faults.is_null()) extra["faults"] = result.faults;
+    const nlohmann::json summary = recorder.finish(result.final_state, result.steps, extra);
     if (!options->no_plot) draw_run(out, options->scenario);
     std::cout << summary_line(summary) << "\noutputs in " << out << std::endl;
     context.exit_code = result.diverged ? 1 : 0;

@@ -5,6 +5,7 @@
 #include <functional>
 #include <vector>
 
+#include "sextant/core/faults.h"
 #include "sextant/core/record.h"
 #include "sextant/core/world.h"
 
@@ -14,6 +15,7 @@ struct SimulationResult {
   WorldState final_state;
   long steps = 0;
   bool diverged = false;  // a non-finite state or two agents met
+  nlohmann::json faults;  // FaultInjector::summary() of the scenario's faults; null without
 };
 
 /// Called after each step with (step, time, state); return false to stop early.
@@ -27,8 +29,10 @@ bool healthy(const WorldState& state);
 std::vector<Twist> command_all(const WorldModel& world,
                                const std::vector<AgentController>& controllers);
 
-/// Runs a scenario to its duration with the scenario's integrator. Faults are a property of
-/// the distributed runtime and are not simulated here.
-SimulationResult simulate(const Scenario& scenario, const StepObserver& observer);
+/// Runs a scenario to its duration with the scenario's integrator, applying its scripted
+/// faults to the commands of every step (FaultInjector); their events go to `events`. Throws
+/// InputError for faults with the rk4 integrator (check_faults_supported).
+SimulationResult simulate(const Scenario& scenario, const StepObserver& observer,
+                          const FaultEventSink& events = nullptr);
 
 }  // namespace sextant
