@@ -73,6 +73,7 @@ void AgentNode::on_spec(const msg::FormationSpec& sample) {
                        ", this agent serves run " + std::to_string(options_.run));
     }
     pending_spec_ = std::move(spec);
+    wake_.notify_all();
   } catch (const InputError& e) {
     reject(e.what());
   }
@@ -107,6 +108,8 @@ void AgentNode::start_control() {
       [this](int current) {
         if (current > 0) world_seen_ = true;
         if (current == 0 && world_seen_) world_left_ = true;
+        std::lock_guard<std::mutex> lock(mutex_);
+        wake_.notify_all();
       });
   spdlog::info("agent {}: spec of run {} received: {} law, {} neighbours, {} mode",
                options_.agent, spec.run, law_name(spec.spec.law), spec.spec.targets.size(),
@@ -191,7 +194,12 @@ int AgentNode::run(const std::atomic<bool>& stop) {
       spdlog::info("agent {}: the world left; stopping", options_.agent);
       return 0;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    // Woken by a spec or a change of the world's matching; otherwise every 20 ms (liveliness
+    // every 100 ms, the command writer's matching, stop): a few wake-ups a second, not a
+    // busy loop beside the control path.
+    std::unique_lock<std::mutex> lock(mutex_);
+    wake_.wait_for(lock, std::chrono::milliseconds(20),
+                   [&] { return pending_spec_.has_value() || stop.load() || world_left_.load(); });
   }
   return 0;
 }

@@ -5,6 +5,7 @@
 // subscribes to anything with world-frame data; the compass R_W_B arrives only for law (8).
 
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -68,6 +69,7 @@ class AgentNode {
   std::unique_ptr<SensingReader> sensing_reader_;
 
   mutable std::mutex mutex_;
+  std::condition_variable wake_;  // the main loop (run) waits on it with mutex_
   std::optional<dds::SpecSample> pending_spec_;  // received, not yet in use
   std::optional<AgentController> controller_;    // in use by the sensing callback
   std::uint64_t run_ = 0;
