@@ -19,6 +19,7 @@
 #include "rigidity_gate.h"
 #include "run_output.h"
 #include "sextant/core/error.h"
+#include "sextant/core/faults.h"
 #include "sextant/core/scenario.h"
 #include "sextant/dds/convert.h"
 #include "sextant/dds/participant.h"
@@ -195,9 +196,12 @@ void add_run(CLI::App& app, Context& context) {
     }
     require_rigid_target(scenario.formation, options->allow_flexible);
     dds::require_fits_topics(scenario);
-    if (!scenario.faults.empty()) {
-      spdlog::warn("{}: faults: {} scripted fault(s) are parsed but not yet injected by the "
-                   "runtime; the run goes without them", scenario.path, scenario.faults.size());
+    check_faults_supported(scenario);  // rk4 with faults: exit 2 before anything starts
+    const std::string mode = options->mode.empty() ? mode_name(scenario.runtime.mode)
+                                                   : options->mode;
+    if (!scenario.faults.empty() && mode == "realtime") {
+      spdlog::warn("{}: faults: {} scripted fault(s) are applied in lockstep only; this "
+                   "realtime run goes without them", scenario.path, scenario.faults.size());
     }
     const int domain = dds::resolve_domain(options->domain, scenario.runtime.domain);
     const std::string out =

@@ -39,9 +39,11 @@ WorldNode::WorldNode(const Scenario& scenario, const WorldOptions& options)
       options_(options),
       world_(scenario),
       recorder_(scenario, options.out_dir, mode_name(scenario.runtime.mode)),
+      faults_(scenario, [this](nlohmann::json line, double t) { recorder_.event(std::move(line), t); }),
       steps_(scenario.steps()),
       participant_((dds::require_fits_topics(scenario), participant_options(options))),
-      agents_(static_cast<size_t>(scenario.agents())) {
+      agents_(static_cast<size_t>(scenario.agents())),
+      expected_(static_cast<size_t>(scenario.agents()), 1) {
   started_ = Clock::now();
   const Mode mode = scenario.runtime.mode;
   if (options.record_commands) {
@@ -156,8 +158,9 @@ void WorldNode::on_command(const msg::Command& sample) {
 }
 
 bool WorldNode::round_complete_locked() const {
-  for (const AgentSlot& s : agents_) {
-    if (live(s) && s.responsive &&
+  for (size_t i = 0; i < agents_.size(); ++i) {
+    const AgentSlot& s = agents_[i];
+    if (expected_[i] && live(s) && s.responsive &&
         !(s.has_command && s.step == round_step_ && s.stage == round_stage_)) {
       return false;
     }
@@ -182,6 +185,7 @@ void WorldNode::collect_commands_locked(long step, int stage, bool stopping,
       continue;
     }
     commands[i] = Twist();  // empty twist: the agent does not move
+    if (!expected_[i]) continue;  // a scripted fault keeps its answer from the world
     if (live(s) && s.responsive && !stopping) {
       s.responsive = false;  // do not wait for it again until it answers
       ++s.deadline_missed;
@@ -214,6 +218,7 @@ void WorldNode::drive() {
     ++exchanges_;
     record_commands(k, 0, driven_commands_);
     // From here on as in run_lockstep (the loop of core/simulator.cpp simulate()).
+    if (faults_.any()) driven_commands_ = faults_.apply(k, driven_commands_);
     world_.advance(driven_commands_);
     driven_steps_ = k + 1;
     flush_events();
@@ -340,6 +345,7 @@ void WorldNode::open_round(long step) {
     std::lock_guard<std::mutex> lock(mutex_);
     round_step_ = step;
     round_stage_ = 0;
+    for (int i = 0; i < scenario_.agents(); ++i) expected_[i] = faults_.answers(i, step);
     round_open_ = true;
     round_started_ = Clock::now();
     round_deadline_ = round_started_ + std::chrono::duration_cast<Clock::duration>(
@@ -364,6 +370,7 @@ void WorldNode::publish_sensing(const WorldModel& model, long step, int stage) {
                       global ? model.compass(i) : kNoCompass);
   }
   for (int i = 0; i < scenario_.agents(); ++i) {
+    if (!expected_[i]) continue;  // killed, or its sample dropped by a scripted fault
     if (!sensing_writers_[i]->write(sensing_samples_[i])) {
       spdlog::warn("world: sensing of agent {} at step {} not written", i, step);
     }
@@ -374,7 +381,8 @@ std::vector<int> WorldNode::unanswered_locked(long step, int stage) const {
   std::vector<int> silent;
   for (size_t i = 0; i < agents_.size(); ++i) {
     const AgentSlot& s = agents_[i];
-    if (live(s) && s.responsive && !(s.has_command && s.step == step && s.stage == stage)) {
+    if (expected_[i] && live(s) && s.responsive &&
+        !(s.has_command && s.step == step && s.stage == stage)) {
       silent.push_back(static_cast<int>(i));
     }
   }
@@ -398,6 +406,7 @@ std::vector<Twist> WorldNode::exchange(const WorldModel& model, long step, int s
     std::lock_guard<std::mutex> lock(mutex_);
     round_step_ = step;
     round_stage_ = stage;
+    for (int i = 0; i < scenario_.agents(); ++i) expected_[i] = faults_.answers(i, step);
   }
   const auto t0 = Clock::now();
   publish_sensing(model, step, stage);
@@ -410,8 +419,9 @@ std::vector<Twist> WorldNode::exchange(const WorldModel& model, long step, int s
     return s.has_command && s.step == step && s.stage == stage;
   };
   auto all_answered = [&] {
-    for (const AgentSlot& s : agents_) {
-      if (live(s) && s.responsive && !answered(s)) return false;
+    for (size_t i = 0; i < agents_.size(); ++i) {
+      const AgentSlot& s = agents_[i];
+      if (expected_[i] && live(s) && s.responsive && !answered(s)) return false;
     }
     return true;
   };
@@ -522,8 +532,9 @@ int WorldNode::run_lockstep(const std::atomic<bool>& stop) {
   bool diverged = false;
   for (long k = 0; k < steps_ && !stop; ++k) {
     if (scenario_.integrator == Integrator::kHold) {
-      const std::vector<Twist> commands = exchange(world_, k, 0, stop);
+      std::vector<Twist> commands = exchange(world_, k, 0, stop);
       if (stop) break;
+      if (faults_.any()) commands = faults_.apply(k, commands);  // as simulate() does
       world_.advance(commands);
     } else {
       // RK4 evaluates the closed loop at intermediate states: one round per stage, each on a
@@ -757,6 +768,10 @@ nlohmann::json WorldNode::finish(long steps, bool diverged, bool interrupted) {
       {"domain", participant_.domain()},
   };
   if (scenario_.runtime.mode == Mode::kRealtime) extra["rate_hz"] = scenario_.runtime.rate_hz;
+  if (faults_.any() && scenario_.runtime.mode == Mode::kLockstep) {
+    faults_.finish(steps);
+    extra["faults"] = faults_.summary();
+  }
   nlohmann::json summary = recorder_.finish(world_.state(), steps, extra);
   summary["exit_code"] = failed ? 1 : 0;
   return summary;

@@ -28,6 +28,7 @@
 #include <sextant/msg/statusPubSubTypes.h>
 #include <sextant/msg/telemetryPubSubTypes.h>
 
+#include "sextant/core/faults.h"
 #include "sextant/core/record.h"
 #include "sextant/core/world.h"
 #include "sextant/dds/endpoints.h"
@@ -131,6 +132,10 @@ class WorldNode {
   WorldOptions options_;
   WorldModel world_;
   RunRecorder recorder_;
+  // Scripted faults, applied in lockstep as `sim` applies them (core/faults.h): an agent
+  // whose sample would not get through is not sent its sensing nor waited for, and the
+  // commands of a round pass through apply() before the world advances. Owned like world_.
+  FaultInjector faults_;
   const long steps_;
 
   dds::Participant participant_;  // declared before every endpoint: destroyed after them
@@ -147,6 +152,7 @@ class WorldNode {
   std::vector<nlohmann::json> pending_events_;
   std::uint64_t rejected_ = 0;
   long round_step_ = -1;  // the lockstep round in flight
+  std::vector<char> expected_;  // per agent: its answer to the round in flight gets through
   int round_stage_ = 0;
   // Driven lockstep (run_lockstep_driven): whoever holds drive_mutex_ owns world_, recorder_
   // and the sensing writers; round_open_ (under mutex_) says the round awaits commands.

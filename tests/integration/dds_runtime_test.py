@@ -253,6 +253,40 @@ def case_lockstep_lost_samples(args):
           "every agent's command of every step was applied")
 
 
+FAULTS = """
+faults:
+  - {at: 2.0, kill: 3, restart_after: 1.0}
+  - {at: 1.0, until: 4.0, drop: 0.2, topic: sensing}
+  - {at: 0.0, until: 10.0, delay_ms: 50, jitter_ms: 10, topic: command}
+  - {at: 5.0, until: 6.0, freeze: 2}
+"""
+
+FAULT_EVENTS = ("agent_killed", "agent_restarted", "fault_start", "fault_end")
+
+
+def case_lockstep_faults_equal_sim(args):
+    """The scenario's scripted faults (kill and restart, 20 % sensing drop, 50 +- 10 ms
+    command delay, freeze) applied by the distributed world in lockstep exactly as `sim`
+    applies them: the same trajectory byte for byte, the same fault events and counts."""
+    scenario = os.path.join(args.work, "faults.yaml")
+    with open(scenario, "w") as f:
+        f.write(fig12_text(args) + FAULTS)
+    run_out, sim_out = os.path.join(args.work, "run"), os.path.join(args.work, "sim")
+    watched_run(args, scenario, run_out)
+    sim(args, scenario, sim_out)
+    with open(os.path.join(run_out, "trajectory.csv"), "rb") as a, \
+            open(os.path.join(sim_out, "trajectory.csv"), "rb") as b:
+        check(a.read() == b.read(), "trajectory.csv of `run` with faults differs from `sim`'s")
+    pick = lambda out: [e for e in events(out) if e.get("event") in FAULT_EVENTS]
+    check(pick(run_out) and pick(run_out) == pick(sim_out),
+          f"fault events differ:\nrun {pick(run_out)}\nsim {pick(sim_out)}")
+    s, r = summary(run_out), summary(sim_out)
+    check(s["faults"] == r["faults"], f"fault counts differ: {s['faults']} vs {r['faults']}")
+    dropped = [f for f in s["faults"] if f.get("kind") == "drop"]
+    check(dropped and dropped[0].get("dropped", 0) > 0, f"no sample dropped: {s['faults']}")
+    check(s["agents_lost"] == [] and s["deadlines_missed"] == 0, str(s))
+
+
 def case_realtime_converges(args):
     """Fig. 12 on the wall clock (500 Hz, dt 0.01): converges within tolerance."""
     scenario = variant(args, "realtime", runtime="{mode: realtime, rate_hz: 500, "
@@ -397,6 +431,7 @@ def case_agent_crash(args):
 CASES = {
     "lockstep_equals_sim": case_lockstep_equals_sim,
     "lockstep_lost_samples": case_lockstep_lost_samples,
+    "lockstep_faults_equal_sim": case_lockstep_faults_equal_sim,
     "realtime_converges": case_realtime_converges,
     "frame_rotation": case_frame_rotation,
     "sigint_cleanup": case_sigint,
