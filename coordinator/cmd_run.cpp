@@ -197,12 +197,6 @@ void add_run(CLI::App& app, Context& context) {
     require_rigid_target(scenario.formation, options->allow_flexible);
     dds::require_fits_topics(scenario);
     check_faults_supported(scenario);  // rk4 with faults: exit 2 before anything starts
-    const std::string mode = options->mode.empty() ? mode_name(scenario.runtime.mode)
-                                                   : options->mode;
-    if (!scenario.faults.empty() && mode == "realtime") {
-      spdlog::warn("{}: faults: {} scripted fault(s) are applied in lockstep only; this "
-                   "realtime run goes without them", scenario.path, scenario.faults.size());
-    }
     const int domain = dds::resolve_domain(options->domain, scenario.runtime.domain);
     const std::string out =
         options->out.empty() ? default_out_dir(options->scenario, "run") : options->out;

@@ -646,6 +646,7 @@ int WorldNode::run_realtime(const std::atomic<bool>& stop) {
   recorder_.observe(0, 0.0, world_.state(), 0 == steps_);
   publish_telemetry(true, false);
   sent_at(0) = Clock::now();
+  for (int i = 0; i < scenario_.agents(); ++i) expected_[i] = faults_.answers(i, 0);
   publish_sensing(world_, 0, 0);
   auto next = Clock::now();
   long steps = 0;
@@ -679,6 +680,10 @@ int WorldNode::run_realtime(const std::atomic<bool>& stop) {
         commands[i] = s.twist;
       }
     }
+    // Scripted faults on top of the real transport (docs/scenarios.md): the held commands go
+    // through the same injector as in lockstep, on the ticks' steps (a delay of d ms is
+    // d / (1000 dt) ticks; at rate_hz = 1/dt also d ms of wall time).
+    if (faults_.any()) commands = faults_.apply(k, commands);
     record_commands(k, 0, commands);
     world_.advance(commands);
     steps = k + 1;
@@ -688,6 +693,9 @@ int WorldNode::run_realtime(const std::atomic<bool>& stop) {
     }
     if (world_.step() < steps_) {
       sent_at(world_.step()) = Clock::now();
+      for (int i = 0; i < scenario_.agents(); ++i) {
+        expected_[i] = faults_.answers(i, world_.step());  // killed or dropped: no sensing
+      }
       publish_sensing(world_, world_.step(), 0);
     }
     if (world_.step() % window == 0 || world_.step() == steps_) {
@@ -768,7 +776,7 @@ nlohmann::json WorldNode::finish(long steps, bool diverged, bool interrupted) {
       {"domain", participant_.domain()},
   };
   if (scenario_.runtime.mode == Mode::kRealtime) extra["rate_hz"] = scenario_.runtime.rate_hz;
-  if (faults_.any() && scenario_.runtime.mode == Mode::kLockstep) {
+  if (faults_.any()) {
     faults_.finish(steps);
     extra["faults"] = faults_.summary();
   }

@@ -287,6 +287,50 @@ def case_lockstep_faults_equal_sim(args):
     check(s["agents_lost"] == [] and s["deadlines_missed"] == 0, str(s))
 
 
+def case_realtime_faults(args):
+    """Scripted faults on the wall clock (500 Hz): agent 3 killed at 2 s and back at 3 s,
+    agent 2 frozen over [5, 6) s, every command delayed 50 +- 10 ms: the killed and the frozen
+    agent stand exactly still over their windows, the events and counts are written, and the
+    formation still converges."""
+    scenario = variant(args, "realtime-faults", runtime="{mode: realtime, rate_hz: 500, "
+                                                        "max_command_age_s: 0.05}")
+    with open(scenario, "a") as f:
+        f.write("""
+faults:
+  - {at: 2.0, kill: 3, restart_after: 1.0}
+  - {at: 0.0, until: 10.0, delay_ms: 50, jitter_ms: 10, topic: command}
+  - {at: 5.0, until: 6.0, freeze: 2}
+""")
+    out = os.path.join(args.work, "run")
+    code, output = finish_run(start_run(args, scenario, out))
+    check(code == 0, f"sextant run exited {code}:\n{output}")
+    s = summary(out)
+    check(s["mode"] == "realtime" and len(s["faults"]) == 3 and
+          all(f["applied"] for f in s["faults"]), f"fault summary: {s.get('faults')}")
+    check(s["final_bearing_error"] < 5e-3 and s["final_sync_error"] < 1e-3,
+          f"realtime run with faults did not converge within tolerance: {s}")
+    kinds = [e["event"] for e in events(out) if e.get("event") in FAULT_EVENTS]
+    for name in ("agent_killed", "agent_restarted", "fault_start", "fault_end"):
+        check(name in kinds, f"no {name} event: {kinds}")
+    poses = {}
+    with open(os.path.join(out, "trajectory.csv")) as f:
+        next(f)
+        for line in f:
+            t, agent, *pose = line.strip().split(",")
+            poses.setdefault(int(agent), []).append((round(float(t), 6), pose))
+
+    def still(agent, t0, t1):
+        window = [p for t, p in poses[agent] if t0 <= t <= t1]
+        check(len(window) > 50, f"agent {agent}: {len(window)} rows in [{t0}, {t1}]")
+        check(all(p == window[0] for p in window),
+              f"agent {agent} moved in [{t0}, {t1}] s")
+        after = [p for t, p in poses[agent] if t1 < t <= t1 + 0.2]
+        check(after and after[-1] != window[0], f"agent {agent} never moved after {t1} s")
+
+    still(3, 2.0, 3.0)  # killed at step 200, its command applied again from step 300
+    still(2, 5.0, 6.0)  # frozen over steps 500..599
+
+
 def case_realtime_converges(args):
     """Fig. 12 on the wall clock (500 Hz, dt 0.01): converges within tolerance."""
     scenario = variant(args, "realtime", runtime="{mode: realtime, rate_hz: 500, "
@@ -432,6 +476,7 @@ CASES = {
     "lockstep_equals_sim": case_lockstep_equals_sim,
     "lockstep_lost_samples": case_lockstep_lost_samples,
     "lockstep_faults_equal_sim": case_lockstep_faults_equal_sim,
+    "realtime_faults": case_realtime_faults,
     "realtime_converges": case_realtime_converges,
     "frame_rotation": case_frame_rotation,
     "sigint_cleanup": case_sigint,
