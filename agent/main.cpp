@@ -27,6 +27,9 @@ int main(int argc, char** argv) {
   app.add_option("--run-id", options.run, "Serve only this run (default: the first spec seen)");
   app.add_option("--profile-file", options.participant.profile_file, "Fast DDS XML profile file");
   app.add_option("--profile", options.participant.profile, "Participant profile name");
+  app.add_option("--max-peer-id", options.participant.max_peer_id,
+                 "Announce only to participant ids 0..N of each initial peer (default: the "
+                 "profile's range)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::from_str(log_level));

@@ -67,8 +67,10 @@ int supervise(const RunOptions& options, const Scenario& scenario, int domain,
   const std::string logs = out + "/logs";
   std::filesystem::create_directories(logs);
 
+  // Participant ids of the run: world 0, agents 1..n; only those are announced to.
   std::vector<std::string> common = {"--domain", std::to_string(domain), "--run-id",
-                                     std::to_string(run)};
+                                     std::to_string(run), "--max-peer-id",
+                                     std::to_string(dds::agent_participant_id(scenario.agents() - 1))};
   if (!options.profile_file.empty()) {
     common.insert(common.end(), {"--profile-file", options.profile_file});
   }

@@ -36,6 +36,9 @@ int main(int argc, char** argv) {
                  "Launcher start (ns since the epoch), for the start-up time");
   app.add_option("--profile-file", options.participant.profile_file, "Fast DDS XML profile file");
   app.add_option("--profile", options.participant.profile, "Participant profile name");
+  app.add_option("--max-peer-id", options.participant.max_peer_id,
+                 "Announce only to participant ids 0..N of each initial peer (default: the "
+                 "profile's range)");
   app.add_flag("--quiet", options.quiet, "No progress lines");
   app.add_flag("--record-commands", options.record_commands,
                "Write every applied body-frame command to OUT/commands.csv");

@@ -77,6 +77,25 @@ Participant::Participant(const ParticipantOptions& options) : domain_(options.do
   }
   qos.name(options.name);
   qos.wire_protocol().participant_id = options.participant_id;
+  if (options.max_peer_id >= 0) {
+    // Every participant announces itself to every initial peer port, 10 times at start-up and
+    // then every lease announcement: with 120 ports per peer address and 33 processes that is
+    // some 40000 datagrams in the first half second, nearly all to ports nobody listens on.
+    eprosima::fastrtps::rtps::LocatorList_t peers;
+    for (const auto& locator : qos.wire_protocol().builtin.initialPeersList) {
+      if (locator.port != 0) {
+        peers.push_back(locator);
+        continue;
+      }
+      for (int id = 0; id <= options.max_peer_id; ++id) {
+        auto peer = locator;
+        peer.port = qos.wire_protocol().port.getUnicastPort(static_cast<uint32_t>(options.domain),
+                                                            static_cast<uint32_t>(id));
+        peers.push_back(peer);
+      }
+    }
+    qos.wire_protocol().builtin.initialPeersList = peers;
+  }
   participant_ = factory->create_participant(options.domain, qos);
   if (participant_ == nullptr) {
     throw DdsError("cannot create a DDS participant on domain " + std::to_string(options.domain) +

@@ -38,6 +38,10 @@ struct ParticipantOptions {
   std::string profile_file;
   /// Profile name; empty: SEXTANT_PROFILE, else "sextant_loopback".
   std::string profile;
+  /// >= 0: the initial peers of the profile given without a port are asked at the metatraffic
+  /// ports of participant ids 0..max_peer_id only (a run knows its ids: world 0, agents 1..n),
+  /// instead of the profile's maxInitialPeersRange (120) ports; -1 keeps the profile's.
+  int max_peer_id = -1;
 };
 
 /// The default loopback profile file (deploy/profiles/loopback.xml, or
