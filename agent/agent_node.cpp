@@ -168,6 +168,7 @@ void AgentNode::publish_status(msg::AgentState state, const std::string& message
 int AgentNode::run(const std::atomic<bool>& stop) {
   bool ready = false;
   auto asserted = std::chrono::steady_clock::now();
+  auto reported = asserted;
   while (!stop) {
     const auto now = std::chrono::steady_clock::now();
     if (now - asserted > std::chrono::duration<double>(dds::kAgentLeaseSeconds / 10.0)) {
@@ -189,6 +190,10 @@ int AgentNode::run(const std::atomic<bool>& stop) {
         command_writer_->matched() > 0) {
       ready = true;
       publish_status(msg::AGENT_READY, "ready");
+      reported = now;
+    } else if (ready && now - reported > std::chrono::seconds(1)) {
+      publish_status(msg::AGENT_READY, "ready");  // the counters (commands, rejected) once a second
+      reported = now;
     }
     if (options_.exit_with_world && world_left_) {
       spdlog::info("agent {}: the world left; stopping", options_.agent);

@@ -265,6 +265,7 @@ void WorldNode::on_status(const msg::AgentStatus& sample,
   if (sample.run() != options_.run) return;  // still starting, or another run's agent
   AgentSlot& slot = agents_[sample.agent()];
   slot.pid = sample.pid();
+  slot.agent_rejected = sample.rejected();
   if (sample.state() == msg::AGENT_READY) {
     const bool back = slot.ready && !slot.alive;
     if (!slot.ready || !slot.alive) {
@@ -747,7 +748,8 @@ nlohmann::json WorldNode::finish(long steps, bool diverged, bool interrupted) {
       commands += s.commands;
       per_agent.push_back({{"agent", static_cast<int>(i)}, {"commands", s.commands},
                            {"late", s.late}, {"stale", s.stale}, {"missing", s.missing},
-                           {"deadline_missed", s.deadline_missed}});
+                           {"deadline_missed", s.deadline_missed},
+                           {"rejected_by_agent", s.agent_rejected}});
     }
     rejected = rejected_;
     resent = resent_;

@@ -81,6 +81,7 @@ class WorldNode {
     // Counters.
     std::uint64_t commands = 0, late = 0, stale = 0, missing = 0, deadline_missed = 0;
     std::uint64_t window_late = 0, window_stale = 0;
+    std::uint64_t agent_rejected = 0;  // samples the agent rejected, as its status last said
     bool lost_reported = false;
   };
 

@@ -218,6 +218,7 @@ TEST(DdsAgentNode, RejectsBadSamplesAndAnswersGoodOnes) {
   std::mutex mutex;
   std::vector<msg::Command> commands;
   bool ready = false;
+  std::uint64_t reported_rejected = 0;
   TopicReader<msg::Command, msg::CommandPubSubType> command_reader(
       world, kCommandTopic, reader_qos(TopicKind::kCommand, Mode::kLockstep),
       [&](const msg::Command& c, const auto&) {
@@ -229,6 +230,7 @@ TEST(DdsAgentNode, RejectsBadSamplesAndAnswersGoodOnes) {
       [&](const msg::AgentStatus& s, const auto&) {
         std::lock_guard<std::mutex> lock(mutex);
         ready = ready || (s.state() == msg::AGENT_READY && s.run() == 5);
+        if (s.state() == msg::AGENT_READY) reported_rejected = s.rejected();
       });
   TopicWriter<msg::Sensing, msg::SensingPubSubType> sensing(
       world, sensing_topic(0), writer_qos(TopicKind::kSensing, Mode::kLockstep));
@@ -263,6 +265,9 @@ TEST(DdsAgentNode, RejectsBadSamplesAndAnswersGoodOnes) {
   ASSERT_TRUE(sensing.write(to_message(0, 5, 4, 0, 0.04, 3, sent, Eigen::MatrixXd())));
   ASSERT_TRUE(wait_for([&] { return !commands.empty(); })) << "no command for the good sample";
 
+  // A running agent republishes its counters on its status once a second.
+  EXPECT_TRUE(wait_for([&] { return reported_rejected == 3; }))
+      << "the agent's status never reported its 3 rejections (last: " << reported_rejected << ")";
   std::lock_guard<std::mutex> lock(mutex);
   ASSERT_EQ(commands.size(), 1u);
   EXPECT_EQ(commands[0].step(), 4);
