@@ -32,6 +32,14 @@ if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
     set_tests_properties(dds_runtime.${case} PROPERTIES LABELS "integration;dds" TIMEOUT 180)
     math(EXPR domain "${domain} + 1")
   endforeach()
+  # Two "hosts" on one machine: the world and the agents in two network namespaces joined by a
+  # veth pair, UDPv4 only (needs root / CAP_NET_ADMIN and `ip`; exit 77 = skipped otherwise).
+  add_test(NAME dds_runtime.multihost
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/integration/multihost_test.py
+      --sextant $<TARGET_FILE:sextant> --source-dir ${PROJECT_SOURCE_DIR}
+      --domain 149 --work ${CMAKE_CURRENT_BINARY_DIR}/dds_runtime)
+  set_tests_properties(dds_runtime.multihost PROPERTIES LABELS "dds;integration"
+    SKIP_RETURN_CODE 77 TIMEOUT 120)
   sextant_test(dds_samples_test SOURCES integration/dds_samples_test.cpp
     LIBS sextant::dds sextant_agent_node LABELS dds)
 endif()
