@@ -29,7 +29,8 @@ int main(int argc, char** argv) {
   app.add_option("--profile", options.participant.profile, "Participant profile name");
   app.add_option("--max-peer-id", options.participant.max_peer_id,
                  "Announce only to participant ids 0..N of each initial peer (default: the "
-                 "profile's range)");
+                 "profile's range)")
+      ->check(CLI::Range(-1, 30000));
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::from_str(log_level));

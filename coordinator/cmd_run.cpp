@@ -200,6 +200,7 @@ void add_run(CLI::App& app, Context& context) {
     dds::require_fits_topics(scenario);
     check_faults_supported(scenario);  // rk4 with faults: exit 2 before anything starts
     const int domain = dds::resolve_domain(options->domain, scenario.runtime.domain);
+    dds::require_ports_fit(domain, dds::agent_participant_id(scenario.agents() - 1));
     const std::string out =
         options->out.empty() ? default_out_dir(options->scenario, "run") : options->out;
     std::filesystem::create_directories(out);

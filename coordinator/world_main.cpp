@@ -38,7 +38,8 @@ int main(int argc, char** argv) {
   app.add_option("--profile", options.participant.profile, "Participant profile name");
   app.add_option("--max-peer-id", options.participant.max_peer_id,
                  "Announce only to participant ids 0..N of each initial peer (default: the "
-                 "profile's range)");
+                 "profile's range)")
+      ->check(CLI::Range(-1, 30000));
   app.add_flag("--quiet", options.quiet, "No progress lines");
   app.add_flag("--record-commands", options.record_commands,
                "Write every applied body-frame command to OUT/commands.csv");

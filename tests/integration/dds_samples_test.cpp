@@ -183,6 +183,17 @@ TEST(DdsSamples, ScenariosBeyondTheBoundedTopicsAreRefused) {
   }
 }
 
+TEST(DdsSamples, ParticipantIdsWhosePortsDoNotFitAreRefused) {
+  // 7400 + 250 * 232 + 11 + 2 * 62 = 65535 is the last port there is.
+  EXPECT_NO_THROW(require_ports_fit(232, 62));
+  EXPECT_THROW(require_ports_fit(232, 63), InputError);
+  EXPECT_NO_THROW(require_ports_fit(0, 20000));
+  ParticipantOptions options;
+  options.domain = 232;
+  options.participant_id = 100;
+  EXPECT_THROW(Participant participant(options), InputError);  // not Fast DDS's exit()
+}
+
 TEST(DdsSamples, SensingAndCommandAreDataShareable) {
   // Data sharing needs bounded, unkeyed types and preallocated writer memory (Fast DDS 2.9,
   // DataWriterImpl::check_datasharing_compatible): all three hold for sensing and command.

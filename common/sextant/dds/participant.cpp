@@ -3,6 +3,7 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <set>
@@ -43,6 +44,15 @@ std::string default_profile_file() {
   return env_or("SEXTANT_PROFILES_DIR", SEXTANT_PROFILES_DIR) + "/loopback.xml";
 }
 
+void require_ports_fit(int domain, int max_participant_id) {
+  const long port = 7400L + 250L * domain + 11L + 2L * max_participant_id;
+  if (port > 65535) {
+    throw InputError("domain " + std::to_string(domain) + " has no RTPS ports for participant id " +
+                     std::to_string(max_participant_id) + " (port " + std::to_string(port) +
+                     " > 65535): use a lower domain id or fewer agents");
+  }
+}
+
 int resolve_domain(std::optional<int> cli_domain, int scenario_domain) {
   int domain = scenario_domain;
   std::string source = "the scenario's runtime.domain";
@@ -75,6 +85,7 @@ Participant::Participant(const ParticipantOptions& options) : domain_(options.do
   if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
     throw InputError("DDS profile '" + profile + "' not found in " + file);
   }
+  require_ports_fit(options.domain, std::max(options.participant_id, options.max_peer_id));
   qos.name(options.name);
   qos.wire_protocol().participant_id = options.participant_id;
   if (options.max_peer_id >= 0) {

@@ -48,6 +48,10 @@ struct ParticipantOptions {
 /// $SEXTANT_PROFILES_DIR/loopback.xml when that variable is set).
 std::string default_profile_file();
 
+/// Throws InputError unless the RTPS ports of participant ids 0..max_participant_id on `domain`
+/// (7400 + 250 domain + 11 + 2 id at the most) fit below 65536; Fast DDS would exit otherwise.
+void require_ports_fit(int domain, int max_participant_id);
+
 /// Domain id: the CLI value when given, else SEXTANT_DOMAIN when set, else the scenario's.
 /// Throws InputError for a value outside [0, 232].
 int resolve_domain(std::optional<int> cli_domain, int scenario_domain);
