@@ -49,6 +49,24 @@ bool draw_run(const std::string& out_dir, const std::string& scenario_path) {
   return true;
 }
 
+bool draw_campaign(const std::string& out_dir) {
+  const std::string script = plot_script("plot_campaign.py");
+  if (!std::filesystem::exists(script)) {
+    spdlog::warn("plot script {} not found; no picture drawn", script);
+    return false;
+  }
+  const std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  const std::string command = python + " " + quoted(script) + " " + quoted(out_dir) +
+                              " > /dev/null 2> " + quoted(out_dir + "/plot.log");
+  if (std::system(command.c_str()) != 0) {
+    spdlog::warn("drawing the campaign failed (python3 with matplotlib needed); see {}/plot.log",
+                 out_dir);
+    return false;
+  }
+  std::filesystem::remove(out_dir + "/plot.log");
+  return true;
+}
+
 std::string summary_line(const nlohmann::json& s) {
   std::ostringstream out;
   out << (s.value("converged", false) ? "converged" : "NOT converged") << ": "

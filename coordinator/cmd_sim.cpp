@@ -7,9 +7,41 @@
 #include "run_output.h"
 #include "sextant/core/record.h"
 #include "sextant/core/scenario.h"
+#include "sextant/core/faults.h"
 #include "sextant/core/simulator.h"
 
 namespace sextant::cli {
+
+SimOutcome run_sim(const Scenario& scenario, const std::string& out, bool quiet) {
+  RunRecorder recorder(scenario, out, "sim");
+  const long steps = scenario.steps();
+  recorder.event({{"event", "start"}, {"mode", "sim"}, {"agents", scenario.agents()},
+                  {"steps", steps}},
+                 0.0);
+  const long report_every = std::max(1L, steps / 10);
+  const SimulationResult result =
+      simulate(scenario, [&](long step, double t, const WorldState& state) {
+        recorder.observe(step, t, state, step == steps);
+        if (!quiet && step > 0 && step % report_every == 0) {
+          const FormationErrors e = formation_errors(scenario, state);
+          std::cout << "step " << step << "/" << steps << "  t=" << t << "  bearing error "
+                    << e.bearing << "  sync error " << e.sync << std::endl;
+        }
+        return true;
+      },
+      [&](nlohmann::json line, double t) { recorder.event(std::move(line), t); });
+  if (result.diverged) {
+    recorder.observe(result.steps, result.steps * scenario.dt, result.final_state, true);
+    recorder.event({{"event", "diverged"}, {"step", result.steps}}, result.steps * scenario.dt);
+  }
+  recorder.event({{"event", "end"}, {"steps", result.steps}}, result.steps * scenario.dt);
+  nlohmann::json extra = {{"diverged", result.diverged}};
+  if (!result.faults.is_null()) extra["faults"] = result.faults;
+  SimOutcome outcome;
+  outcome.summary = recorder.finish(result.final_state, result.steps, extra);
+  outcome.exit_code = result.diverged ? 1 : 0;
+  return outcome;
+}
 
 void add_sim(CLI::App& app, Context& context) {
   struct Options {
@@ -35,36 +67,10 @@ void add_sim(CLI::App& app, Context& context) {
     require_rigid_target(scenario.formation, options->allow_flexible);
     const std::string out =
         options->out.empty() ? default_out_dir(options->scenario, "sim") : options->out;
-    RunRecorder recorder(scenario, out, "sim");
-    const long steps = scenario.steps();
-    recorder.event({{"event", "start"}, {"mode", "sim"}, {"agents", scenario.agents()},
-                    {"steps", steps}},
-                   0.0);
-    const long report_every = std::max(1L, steps / 10);
-    const SimulationResult result =
-        simulate(scenario, [&](long step, double t, const WorldState& state) {
-          recorder.observe(step, t, state, step == steps);
-          if (!options->quiet && step > 0 && step % report_every == 0) {
-            const FormationErrors e = formation_errors(scenario, state);
-            std::cout << "step " << step << "/" << steps << "  t=" << t
-                      << "  bearing error " << e.bearing << "  sync error " << e.sync
-                      << std::endl;
-          }
-          return true;
-        },
-        [&](nlohmann::json line, double t) { recorder.event(std::move(line), t); });
-    if (result.diverged) {
-      recorder.observe(result.steps, result.steps * scenario.dt, result.final_state, true);
-      recorder.event({{"event", "diverged"}, {"step", result.steps}},
-                     result.steps * scenario.dt);
-    }
-    recorder.event({{"event", "end"}, {"steps", result.steps}}, result.steps * scenario.dt);
-    nlohmann::json extra = {{"diverged", result.diverged}};
-    if (!result.faults.is_null()) extra["faults"] = result.faults;
-    const nlohmann::json summary = recorder.finish(result.final_state, result.steps, extra);
+    const SimOutcome outcome = run_sim(scenario, out, options->quiet);
     if (!options->no_plot) draw_run(out, options->scenario);
-    std::cout << summary_line(summary) << "\noutputs in " << out << std::endl;
-    context.exit_code = result.diverged ? 1 : 0;
+    std::cout << summary_line(outcome.summary) << "\noutputs in " << out << std::endl;
+    context.exit_code = outcome.exit_code;
   });
 }
 

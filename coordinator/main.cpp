@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   sextant::cli::add_analyze(app, context);
   sextant::cli::add_sim(app, context);
   sextant::cli::add_plot(app, context);
+  sextant::cli::add_campaign(app, context);
   sextant::cli::add_bench(app, context);
 #ifdef SEXTANT_HAVE_DDS
   sextant::cli::add_run(app, context);

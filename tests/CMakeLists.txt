@@ -17,12 +17,13 @@ foreach(source ${SEXTANT_CLI_TESTS})
 endforeach()
 
 # Distributed runtime (issue 4): multi-process loopback tests, each case on its own DDS domain
-# (141-148; 140 is dds_samples_test's) so that they run in parallel with ctest -j2; plus the
+# (141-149; 140 is dds_samples_test's, 139 multihost's) so that they run in parallel with ctest -j2; plus the
 # sample conversion/rejection test with an in-process agent node.
 if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
   find_package(Python3 COMPONENTS Interpreter REQUIRED)
   set(SEXTANT_DDS_CASES lockstep_equals_sim realtime_converges frame_rotation sigint_cleanup
-    agent_crash_cleanup lockstep_lost_samples lockstep_faults_equal_sim realtime_faults)
+    agent_crash_cleanup lockstep_lost_samples lockstep_faults_equal_sim realtime_faults
+    campaign_distributed)
   set(domain 141)
   foreach(case IN LISTS SEXTANT_DDS_CASES)
     add_test(NAME dds_runtime.${case}
@@ -37,7 +38,7 @@ if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
   add_test(NAME dds_runtime.multihost
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/integration/multihost_test.py
       --sextant $<TARGET_FILE:sextant> --source-dir ${PROJECT_SOURCE_DIR}
-      --domain 149 --work ${CMAKE_CURRENT_BINARY_DIR}/dds_runtime)
+      --domain 139 --work ${CMAKE_CURRENT_BINARY_DIR}/dds_runtime)
   set_tests_properties(dds_runtime.multihost PROPERTIES LABELS "dds;integration"
     SKIP_RETURN_CODE 77 TIMEOUT 120)
   sextant_test(dds_samples_test SOURCES integration/dds_samples_test.cpp

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_support.h"
 #include "sextant/core/geometry.h"
 #include "sextant/core/scenario.h"
 #include "sextant/core/simulator.h"
@@ -23,53 +24,6 @@ namespace {
 namespace fs = std::filesystem;
 
 const fs::path kGallery = fs::path(SEXTANT_SOURCE_DIR) / "deploy/scenarios";
-
-fs::path test_dir() {
-  const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir =
-      fs::path("/tmp") / ("sextant-cli-test-" + std::to_string(getpid()) + "-" + info->name());
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-struct CliRun {
-  int exit_code = -1;
-  std::string err;
-};
-
-// Runs `sextant ARGS` with stdout to a file and stderr captured.
-CliRun sextant(const std::string& args, const fs::path& dir) {
-  const fs::path err = dir / "stderr.txt";
-  const std::string command = std::string(SEXTANT_CLI) + " " + args + " > " +
-                              (dir / "stdout.txt").string() + " 2> " + err.string();
-  const int status = std::system(command.c_str());
-  CliRun run;
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err);
-  std::stringstream text;
-  text << in.rdbuf();
-  run.err = text.str();
-  return run;
-}
-
-nlohmann::json read_json(const fs::path& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream in(line);
-  std::string field;
-  while (std::getline(in, field, ',')) out.push_back(field);
-  return out;
-}
-
-void write(const fs::path& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-}
 
 TEST(Unit, SimCliEveryGalleryScenarioConvergesAndWritesTheContract) {
   const fs::path dir = test_dir();

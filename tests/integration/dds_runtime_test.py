@@ -331,6 +331,37 @@ faults:
     still(2, 5.0, 6.0)  # frozen over steps 500..599
 
 
+def case_campaign_distributed(args):
+    """`sextant campaign --distributed`: every variant (a command delay of 0 and 30 ms) runs as
+    world + agent processes in lockstep and equals `sim` of the same variant byte for byte."""
+    base = os.path.join(args.work, "base.yaml")
+    with open(base, "w") as f:
+        f.write(fig12_text(args).replace("duration: 30.0", "duration: 5.0") +
+                "\nfaults:\n  - {at: 0.0, until: 100.0, delay_ms: 0, topic: command}\n")
+    out = os.path.join(args.work, "campaign")
+    result = subprocess.run([args.sextant, "campaign", base, "--vary", "faults.0.delay_ms=0,30",
+                             "--distributed", "--domain", str(args.domain), "--out", out,
+                             "--no-plot"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True, timeout=120)
+    check(result.returncode == 0, "campaign failed:\n" + result.stdout)
+    with open(os.path.join(out, "campaign.json")) as f:
+        table = json.load(f)
+    check(table["distributed"] and len(table["variants"]) == 2, str(table))
+    trajectories = []
+    for name in ("000", "001"):
+        variant = os.path.join(out, "variants", name + ".yaml")
+        sim_out = os.path.join(args.work, "sim-" + name)
+        sim(args, variant, sim_out)
+        s = summary(os.path.join(out, "runs", name))
+        check(s["mode"] == "lockstep" and s["agents"] == 8, str(s))
+        with open(os.path.join(out, "runs", name, "trajectory.csv"), "rb") as a, \
+                open(os.path.join(sim_out, "trajectory.csv"), "rb") as b:
+            run_bytes = a.read()
+            check(run_bytes == b.read(), f"variant {name}: `run` differs from `sim`")
+        trajectories.append(run_bytes)
+    check(trajectories[0] != trajectories[1], "a 30 ms delay changed nothing")
+
+
 def case_realtime_converges(args):
     """Fig. 12 on the wall clock (500 Hz, dt 0.01): converges within tolerance."""
     scenario = variant(args, "realtime", runtime="{mode: realtime, rate_hz: 500, "
@@ -477,6 +508,7 @@ CASES = {
     "lockstep_lost_samples": case_lockstep_lost_samples,
     "lockstep_faults_equal_sim": case_lockstep_faults_equal_sim,
     "realtime_faults": case_realtime_faults,
+    "campaign_distributed": case_campaign_distributed,
     "realtime_converges": case_realtime_converges,
     "frame_rotation": case_frame_rotation,
     "sigint_cleanup": case_sigint,
