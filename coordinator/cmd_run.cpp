@@ -67,10 +67,8 @@ int supervise(const RunOptions& options, const Scenario& scenario, int domain,
   const std::string logs = out + "/logs";
   std::filesystem::create_directories(logs);
 
-  // Participant ids of the run: world 0, agents 1..n; only those are announced to.
   std::vector<std::string> common = {"--domain", std::to_string(domain), "--run-id",
-                                     std::to_string(run), "--max-peer-id",
-                                     std::to_string(dds::agent_participant_id(scenario.agents() - 1))};
+                                     std::to_string(run)};
   if (!options.profile_file.empty()) {
     common.insert(common.end(), {"--profile-file", options.profile_file});
   }
@@ -94,6 +92,13 @@ int supervise(const RunOptions& options, const Scenario& scenario, int domain,
                                            "--start-timeout",
                                            std::to_string(options.start_timeout_s)};
     world_args.insert(world_args.end(), common.begin(), common.end());
+    // Discovery only where there is traffic: the world announces itself to the run's ids
+    // (world 0, agents 1..n), an agent to the world's alone, so agents never discover each
+    // other (they share no topic: n^2 participant and endpoint exchanges saved at start-up).
+    // Observers with automatic ids announce to all and are answered by everyone they reach.
+    world_args.insert(world_args.end(),
+                      {"--max-peer-id",
+                       std::to_string(dds::agent_participant_id(scenario.agents() - 1))});
     if (!options.mode.empty()) world_args.insert(world_args.end(), {"--mode", options.mode});
     if (options.quiet) world_args.push_back("--quiet");
     if (options.record_commands) world_args.push_back("--record-commands");
@@ -102,6 +107,7 @@ int supervise(const RunOptions& options, const Scenario& scenario, int domain,
     for (int i = 0; i < scenario.agents() && g_interrupts == 0; ++i) {
       std::vector<std::string> args = {agent_binary, "--agent", std::to_string(i)};
       args.insert(args.end(), common.begin(), common.end());
+      args.insert(args.end(), {"--max-peer-id", std::to_string(dds::kWorldParticipantId)});
       agents.push_back(
           children.spawn("agent " + std::to_string(i), args,
                          logs + "/agent-" + std::to_string(i) + ".log", options.rt_priority));

@@ -194,6 +194,21 @@ TEST(DdsSamples, ParticipantIdsWhosePortsDoNotFitAreRefused) {
   EXPECT_THROW(Participant participant(options), InputError);  // not Fast DDS's exit()
 }
 
+TEST(DdsSamples, ObserversTakeHighIdsNotARunsOnes) {
+  // A monitor started before a run must not take id 0 (the world's) or 1..n (the agents').
+  ParticipantOptions options;
+  options.domain = kDomain;
+  Participant first(options);
+  Participant second(options);
+  const int a = first.get()->get_qos().wire_protocol().participant_id;
+  const int b = second.get()->get_qos().wire_protocol().participant_id;
+  EXPECT_GE(a, kFirstObserverId);
+  EXPECT_LE(a, kLastObserverId);
+  EXPECT_GE(b, kFirstObserverId);
+  EXPECT_LE(b, kLastObserverId);
+  EXPECT_NE(a, b);  // the first one's ports are taken
+}
+
 TEST(DdsSamples, SensingAndCommandAreDataShareable) {
   // Data sharing needs bounded, unkeyed types and preallocated writer memory (Fast DDS 2.9,
   // DataWriterImpl::check_datasharing_compatible): all three hold for sensing and command.

@@ -1,6 +1,10 @@
 #include "sextant/dds/participant.h"
 
+#include <arpa/inet.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -43,6 +47,33 @@ void load_profiles_once(const std::string& file) {
 std::string default_profile_file() {
   return env_or("SEXTANT_PROFILES_DIR", SEXTANT_PROFILES_DIR) + "/loopback.xml";
 }
+
+namespace {
+
+bool udp_port_free(long port) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) return false;
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_ANY);
+  address.sin_port = htons(static_cast<uint16_t>(port));
+  const bool free = ::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0;
+  ::close(fd);
+  return free;
+}
+
+/// The highest observer id whose metatraffic and user unicast ports (Fast DDS defaults:
+/// 7400 + 250 domain + 10 / 11 + 2 id) are free now; -1 (Fast DDS picks) if none is.
+int free_observer_id(int domain) {
+  for (int id = kLastObserverId; id >= kFirstObserverId; --id) {
+    const long port = 7400L + 250L * domain + 10L + 2L * id;
+    if (port + 1 > 65535) continue;
+    if (udp_port_free(port) && udp_port_free(port + 1)) return id;
+  }
+  return kAutomaticParticipantId;
+}
+
+}  // namespace
 
 void require_ports_fit(int domain, int max_participant_id) {
   const long port = 7400L + 250L * domain + 11L + 2L * max_participant_id;
@@ -87,7 +118,9 @@ Participant::Participant(const ParticipantOptions& options) : domain_(options.do
   }
   require_ports_fit(options.domain, std::max(options.participant_id, options.max_peer_id));
   qos.name(options.name);
-  qos.wire_protocol().participant_id = options.participant_id;
+  qos.wire_protocol().participant_id = options.participant_id == kAutomaticParticipantId
+                                           ? free_observer_id(options.domain)
+                                           : options.participant_id;
   if (options.max_peer_id >= 0) {
     // Every participant announces itself to every initial peer port, 10 times at start-up and
     // then every lease announcement: with 120 ports per peer address and 33 processes that is

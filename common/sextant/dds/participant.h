@@ -26,8 +26,11 @@ class DdsError : public std::runtime_error {
 /// Participant ids: fixed per role so that many processes start without port probing.
 constexpr int kWorldParticipantId = 0;
 inline int agent_participant_id(int agent) { return agent + 1; }
-/// Observers (monitor, benchmarks) let Fast DDS pick an id (-1 = automatic).
+/// Observers (monitor) ask for an automatic id (-1): the participant takes the highest id of
+/// kObserverIds whose two RTPS unicast ports are free, never one of a run's low ids (Fast DDS's
+/// own automatic ids count from 0, so a monitor started first would take the world's id 0).
 constexpr int kAutomaticParticipantId = -1;
+constexpr int kFirstObserverId = 100, kLastObserverId = 119;
 
 struct ParticipantOptions {
   int domain = 0;
