@@ -353,6 +353,9 @@ void WorldNode::open_round(long step) {
                                            std::chrono::duration<double>(
                                                scenario_.runtime.step_timeout_s));
     round_resend_ = round_started_ + kResendPeriod;
+    // No answer to wait for (every agent killed or its sample dropped by a fault): no
+    // command will complete the round, so wake the main thread to complete it now.
+    if (round_complete_locked()) changed_.notify_all();
   }
   publish_sensing(world_, step, 0);
   round_published_ = Clock::now();

@@ -259,6 +259,7 @@ faults:
   - {at: 1.0, until: 4.0, drop: 0.2, topic: sensing}
   - {at: 0.0, until: 10.0, delay_ms: 50, jitter_ms: 10, topic: command}
   - {at: 5.0, until: 6.0, freeze: 2}
+  - {at: 6.5, until: 6.6, drop: 1.0, topic: command}
 """
 
 FAULT_EVENTS = ("agent_killed", "agent_restarted", "fault_start", "fault_end")
@@ -266,8 +267,9 @@ FAULT_EVENTS = ("agent_killed", "agent_restarted", "fault_start", "fault_end")
 
 def case_lockstep_faults_equal_sim(args):
     """The scenario's scripted faults (kill and restart, 20 % sensing drop, 50 +- 10 ms
-    command delay, freeze) applied by the distributed world in lockstep exactly as `sim`
-    applies them: the same trajectory byte for byte, the same fault events and counts."""
+    command delay, freeze, and ten rounds in which every answer is lost, so no command
+    completes them) applied by the distributed world in lockstep exactly as `sim` applies
+    them: the same trajectory byte for byte, the same fault events and counts."""
     scenario = os.path.join(args.work, "faults.yaml")
     with open(scenario, "w") as f:
         f.write(fig12_text(args) + FAULTS)
