@@ -173,6 +173,12 @@ void add_campaign(CLI::App& app, Context& context) {
                      "Run even if the target formation is not infinitesimally bearing rigid");
   campaign->add_flag("--no-plot", options->no_plot, "Do not draw campaign.png");
   campaign->callback([options, &context] {
+#ifndef SEXTANT_HAVE_DDS
+    if (options->distributed) {
+      throw InputError("--distributed: this sextant was built without the DDS runtime "
+                       "(SEXTANT_BUILD_DDS=OFF)");
+    }
+#endif
     const Scenario base = load_scenario(options->scenario);  // the base itself must be valid
     require_rigid_target(base.formation, options->allow_flexible);
     YAML::Node root = YAML::LoadFile(options->scenario);
