@@ -4,6 +4,11 @@
 //                     listener callbacks; M = 0: the main thread waits on a condition variable
 //                     for each answer, M = 1: the next ping goes out from the listener that
 //                     received the answer (the mechanism of the driven lockstep world).
+//   RawFanOut/N       the same exchange as one lockstep round in bare Fast DDS: one process
+//                     writes a Sensing sample to each of N echo processes (a topic each) and
+//                     writes the next round from the listener that received the last of the N
+//                     Commands; no law, no validation, no integration, no recording. The floor
+//                     of LockstepStep/N on this machine and middleware.
 //   LockstepStep/N    `sextant run` of an N-agent formation in lockstep: wall time per step
 //                     (world publishes Sensing(k) -> every Command(k) back -> integrate ->
 //                     record), the exchange alone, and the start-up time until every agent
@@ -27,6 +32,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -62,9 +68,9 @@ int bench_domain() {
 }
 
 // The round trip uses exactly what a lockstep round uses: the ping is a Sensing sample on the
-// sensing QoS (keyed, RELIABLE, KEEP_LAST 1, synchronous), shaped as in LockstepStep (three
-// neighbours, d = 3: 3 + 9 doubles each), the pong a Command on the command QoS, both over the
-// loopback profile (SHM for data).
+// sensing QoS (sextant::dds::writer_qos / reader_qos, docs/runtime.md), shaped as in
+// LockstepStep (three neighbours, d = 3: 3 + 9 doubles each), the pong a Command on the command
+// QoS, both over the loopback profile (data sharing).
 Sensing ping_sample() {
   Sensing s;
   s.agent(0);
@@ -82,22 +88,29 @@ Sensing ping_sample() {
 }
 
 /// The echo process: every ping is answered with a Command straight from the listener
-/// callback, as an agent answers (without the law and the validation).
-int pong_main() {
+/// callback, as an agent answers (without the law and the validation). `index` < 0: the one
+/// echo of RawRoundTrip (topic bench/ping); otherwise echo `index` of RawFanOut (topic
+/// bench/ping/<index>, its answers carry agent = index).
+std::string ping_topic(int index) {
+  return index < 0 ? std::string("bench/ping") : "bench/ping/" + std::to_string(index);
+}
+
+int pong_main(int index) {
   dds::ParticipantOptions options;
   options.domain = bench_domain();
-  options.participant_id = 2;
+  options.participant_id = index < 0 ? 2 : 1 + index;
   options.name = "dds_bench-pong";
   dds::Participant participant(options);
-  PongWriter pong(participant, "bench/pong", dds::writer_qos(dds::TopicKind::kCommand, Mode::kLockstep));
+  PongWriter pong(participant, "bench/pong",
+                  dds::writer_qos(dds::TopicKind::kCommand, Mode::kLockstep));
   std::atomic<bool> seen{false}, gone{false};
   Command answer;
-  answer.agent(0);
+  answer.agent(std::max(index, 0));
   answer.run(1);
   answer.v_B({0.1, 0.2, 0.3});
   answer.w_B({0.4, 0.5, 0.6});
   PingReader ping(
-      participant, "bench/ping", dds::reader_qos(dds::TopicKind::kSensing, Mode::kLockstep),
+      participant, ping_topic(index), dds::reader_qos(dds::TopicKind::kSensing, Mode::kLockstep),
       [&](const Sensing& s, const auto&) {
         answer.step(s.step());
         pong.write(answer);
@@ -118,6 +131,9 @@ int pong_main() {
 // baseline of LockstepStep.
 double g_raw_p50_us[2] = {0.0, 0.0};     // driven: next ping from the listener (as the world)
 double g_raw_cv_p50_us[2] = {0.0, 0.0};  // main thread writes, waits on a condition variable
+// Bare Fast DDS fan-out rounds of this run (mean, us; LockstepStep reports a mean step too),
+// per N and scheduling: the floor of LockstepStep/N.
+std::map<int, double> g_fanout_mean_us[2];
 
 /// SCHED_RR at `priority` for the calling thread while in scope (0: nothing); threads and
 /// processes started meanwhile inherit it.
@@ -156,7 +172,7 @@ void RawRoundTrip(benchmark::State& state) {
   const int warm = 200, measured = 5000, total = warm + measured;
   const pid_t child = ::fork();
   if (child == 0) {
-    ::execl("/proc/self/exe", "dds_bench", "--pong", static_cast<char*>(nullptr));
+    ::execl("/proc/self/exe", "dds_bench", "--pong", "-1", static_cast<char*>(nullptr));
     ::_exit(127);
   }
   std::vector<double> rtts;
@@ -232,6 +248,146 @@ void RawRoundTrip(benchmark::State& state) {
 BENCHMARK(RawRoundTrip)->ArgsProduct({{0, 1}, {0, 1}})->UseManualTime()->Iterations(1)
     ->Unit(benchmark::kMicrosecond);
 
+/// range(0) = N echo processes, range(1) = SCHED_RR priority. One round: N Sensing writes back
+/// to back (a topic per echo, as the world's sensing topics), then the N Commands back on one
+/// topic; the listener that receives the last of them writes the next round (as the driven
+/// lockstep world does). 200 warm-up rounds, then 2000 measured.
+void RawFanOut(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int priority = static_cast<int>(state.range(1));
+  RealtimeScope realtime(state, priority);
+  if (realtime.failed(state)) return;
+  const int warm = 200, measured = 2000, total = warm + measured;
+  std::vector<pid_t> children;
+  for (int i = 0; i < n; ++i) {
+    const pid_t child = ::fork();
+    if (child == 0) {
+      const std::string index = std::to_string(i);
+      ::execl("/proc/self/exe", "dds_bench", "--pong", index.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    children.push_back(child);
+  }
+  std::vector<double> rounds;
+  {
+    dds::ParticipantOptions options;
+    options.domain = bench_domain();
+    options.participant_id = 0;
+    options.name = "dds_bench-fanout";
+    dds::Participant participant(options);
+    std::mutex mutex;
+    std::condition_variable finished;
+    std::vector<Clock::time_point> sent(static_cast<size_t>(total) + 1);
+    std::vector<double> all(static_cast<size_t>(total) + 1, 0.0);
+    std::vector<long> answered(static_cast<size_t>(n), 0);  // newest round answered, per echo
+    long round = 0, missing = 0;
+    bool done = false;
+    std::vector<Sensing> samples(static_cast<size_t>(n), ping_sample());
+    std::vector<std::unique_ptr<PingWriter>> pings;
+    auto send = [&](long k) {  // called with `mutex` held
+      round = k;
+      missing = n;
+      sent[k] = Clock::now();
+      for (int i = 0; i < n; ++i) {
+        samples[i].agent(i);
+        samples[i].step(k);
+        pings[i]->write(samples[i]);
+      }
+    };
+    PongReader pong(participant, "bench/pong",
+                    dds::reader_qos(dds::TopicKind::kCommand, Mode::kLockstep),
+                    [&](const Command& c, const auto&) {
+                      const auto now = Clock::now();
+                      std::lock_guard<std::mutex> lock(mutex);
+                      const long k = static_cast<long>(c.step());
+                      const int i = c.agent();
+                      if (i < 0 || i >= n || k != round || answered[i] == k) return;
+                      answered[i] = k;
+                      if (--missing > 0) return;
+                      all[k] = std::chrono::duration<double>(now - sent[k]).count();
+                      if (k < total) {
+                        send(k + 1);
+                      } else {
+                        done = true;
+                        finished.notify_one();
+                      }
+                    });
+    for (int i = 0; i < n; ++i) {
+      pings.push_back(std::make_unique<PingWriter>(
+          participant, ping_topic(i), dds::writer_qos(dds::TopicKind::kSensing, Mode::kLockstep)));
+    }
+    const auto match_deadline = Clock::now() + std::chrono::seconds(60);
+    auto all_matched = [&] {
+      for (const auto& p : pings) {
+        if (p->matched() == 0) return false;
+      }
+      return pong.matched() >= n;
+    };
+    while (!all_matched()) {
+      if (Clock::now() > match_deadline) {
+        state.SkipWithError("echo processes not matched within 60 s");
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));  // discovery settles
+    long resent = 0;
+    for (auto _ : state) {
+      if (state.error_occurred()) break;
+      const auto t0 = Clock::now();
+      std::unique_lock<std::mutex> lock(mutex);
+      send(1);
+      // Best effort, as the runtime: a round that has not moved for 10 ms is written again to
+      // the echoes that have not answered it (the world's resend, WorldNode::kResendPeriod).
+      const auto deadline = t0 + std::chrono::seconds(120);
+      long seen = round;
+      while (!done && Clock::now() < deadline) {
+        if (finished.wait_for(lock, std::chrono::milliseconds(10), [&] { return done; })) break;
+        if (round != seen) {
+          seen = round;
+          continue;
+        }
+        for (int i = 0; i < n; ++i) {
+          if (answered[i] != round) {
+            pings[i]->write(samples[i]);
+            ++resent;
+          }
+        }
+      }
+      if (!done) {
+        state.SkipWithError("fan-out rounds stalled for 120 s");
+        break;
+      }
+      state.SetIterationTime(std::chrono::duration<double>(Clock::now() - t0).count() / total);
+    }
+    state.counters["resent"] = static_cast<double>(resent);
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      round = -1;  // late answers are ignored from now on
+    }
+    pings.clear();
+    if (done) rounds.assign(all.begin() + 1 + warm, all.end());
+  }
+  for (pid_t child : children) {
+    int status = 0;
+    ::waitpid(child, &status, 0);  // each echo leaves when the fan-out participant is gone
+  }
+  if (rounds.empty()) return;
+  std::sort(rounds.begin(), rounds.end());
+  const double p50 = rounds[rounds.size() / 2];
+  double mean = 0.0;
+  for (double r : rounds) mean += r / static_cast<double>(rounds.size());
+  g_fanout_mean_us[priority > 0][n] = mean * 1e6;
+  state.counters["mean_us"] = mean * 1e6;
+  state.counters["p50_us"] = p50 * 1e6;
+  state.counters["p90_us"] = rounds[rounds.size() * 9 / 10] * 1e6;
+  const double raw = g_raw_p50_us[priority > 0], raw_cv = g_raw_cv_p50_us[priority > 0];
+  if (raw > 0.0) state.counters["x_raw_rtt"] = mean * 1e6 / raw;  // as LockstepStep: mean / p50
+  if (raw_cv > 0.0) state.counters["x_raw_rtt_cv"] = mean * 1e6 / raw_cv;
+}
+BENCHMARK(RawFanOut)->ArgsProduct({{2, 8, 32}, {0, 1}})->UseManualTime()->Iterations(1)
+    ->Unit(benchmark::kMicrosecond);
+
 /// A bearing-rigid 3-D formation of n agents: vertex i >= 1 sees up to three predecessors
 /// (two bearings already fix a new point; the third makes it robust), generic positions.
 std::string formation_scenario(int n, long steps) {
@@ -292,6 +448,10 @@ void LockstepStep(benchmark::State& state) {
   const double raw = g_raw_p50_us[priority > 0], raw_cv = g_raw_cv_p50_us[priority > 0];
   if (raw > 0.0) state.counters["x_raw_rtt"] = step_us / raw;
   if (raw_cv > 0.0) state.counters["x_raw_rtt_cv"] = step_us / raw_cv;
+  const auto fanout = g_fanout_mean_us[priority > 0].find(n);
+  if (fanout != g_fanout_mean_us[priority > 0].end()) {
+    state.counters["x_fanout"] = step_us / fanout->second;
+  }
   std::filesystem::remove_all(dir);
 }
 BENCHMARK(LockstepStep)->ArgsProduct({{2, 8, 32}, {0, 1}})->UseManualTime()->Iterations(1)
@@ -300,7 +460,7 @@ BENCHMARK(LockstepStep)->ArgsProduct({{2, 8, 32}, {0, 1}})->UseManualTime()->Ite
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc > 1 && std::strcmp(argv[1], "--pong") == 0) return pong_main();
+  if (argc > 2 && std::strcmp(argv[1], "--pong") == 0) return pong_main(std::atoi(argv[2]));
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();
