@@ -124,6 +124,10 @@ int pong_main(int index) {
   while (!gone && Clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
+  // Leave only after the pinging participant is gone too: 32 echoes leaving while it still
+  // runs its lease checks once tripped an assertion inside Fast DDS 2.9.1
+  // (PDP::check_remote_participant_liveliness on a participant proxy already released).
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   return 0;
 }
 
