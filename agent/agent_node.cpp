@@ -25,7 +25,11 @@ dds::ParticipantOptions participant_options(const AgentOptions& options) {
 }  // namespace
 
 AgentNode::AgentNode(const AgentOptions& options)
-    : options_(options), participant_(participant_options(options)), run_(options.run) {
+    : options_(options),
+      participant_(participant_options(options)),
+      run_(options.run),
+      scheduling_(dds::process_scheduling()) {
+  spdlog::info("agent {}: scheduling {}", options_.agent, scheduling_);
   status_writer_ = std::make_unique<StatusWriter>(
       participant_, dds::kStatusTopic, dds::writer_qos(dds::TopicKind::kStatus, Mode::kLockstep));
   publish_status(msg::AGENT_STARTING, "waiting for the formation spec");
@@ -162,6 +166,7 @@ void AgentNode::publish_status(msg::AgentState state, const std::string& message
   status.state(state);
   status.pid(static_cast<int32_t>(::getpid()));
   status.message(message);
+  status.scheduling(scheduling_);
   status_writer_->write(status);
 }
 

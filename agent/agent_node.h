@@ -73,6 +73,7 @@ class AgentNode {
   std::optional<dds::SpecSample> pending_spec_;  // received, not yet in use
   std::optional<AgentController> controller_;    // in use by the sensing callback
   std::uint64_t run_ = 0;
+  const std::string scheduling_;  // dds::process_scheduling(), reported in every status
   AgentCounters counters_;
   msg::Command command_;  // the answer being written (on_sensing only)
   long sensing_received_ = 0;  // on_sensing only

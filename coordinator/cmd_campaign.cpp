@@ -112,10 +112,11 @@ struct Variant {
 };
 
 int run_distributed(const fs::path& variant, const fs::path& out, std::optional<int> domain,
-                    int rt_priority) {
+                    const std::string& scheduling, int rt_priority) {
   std::vector<std::string> args = {"/proc/self/exe", "run", variant.string(), "--out",
                                    out.string(), "--quiet", "--no-plot"};
   if (domain) args.insert(args.end(), {"--domain", std::to_string(*domain)});
+  args.insert(args.end(), {"--scheduling", scheduling});
   if (rt_priority > 0) args.insert(args.end(), {"--rt-priority", std::to_string(rt_priority)});
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
@@ -147,6 +148,7 @@ void add_campaign(CLI::App& app, Context& context) {
     std::vector<std::string> vary;
     bool distributed = false;
     std::optional<int> domain;
+    std::string scheduling = "auto";
     int rt_priority = 0;
     bool allow_flexible = false;
     bool no_plot = false;
@@ -166,6 +168,9 @@ void add_campaign(CLI::App& app, Context& context) {
                      "Run every variant with `sextant run` (processes over DDS) instead of "
                      "in-process `sim`");
   campaign->add_option("--domain", options->domain, "DDS domain id for --distributed");
+  campaign->add_option("--scheduling", options->scheduling,
+                       "Scheduling for --distributed: auto, normal, batch (see `run --help`)")
+      ->check(CLI::IsMember({"auto", "normal", "batch"}));
   campaign->add_option("--rt-priority", options->rt_priority,
                        "SCHED_RR priority for --distributed (see `run --help`)")
       ->check(CLI::Range(0, 99));
@@ -242,7 +247,8 @@ void add_campaign(CLI::App& app, Context& context) {
       const fs::path run_out = out / "runs" / v.name;
       int code = 0;
       if (options->distributed) {
-        code = run_distributed(v.file, run_out, options->domain, options->rt_priority);
+        code = run_distributed(v.file, run_out, options->domain, options->scheduling,
+                               options->rt_priority);
       } else {
         code = run_sim(load_scenario(v.file.string()), run_out.string(), true).exit_code;
       }

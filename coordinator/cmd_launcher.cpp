@@ -47,6 +47,18 @@ ProcessGroup::~ProcessGroup() {
   if (!running_.empty()) terminate_all(std::chrono::milliseconds(2000));
 }
 
+std::string scheduling_name(const Scheduling& scheduling) {
+  switch (scheduling.policy) {
+    case Scheduling::Policy::kBatch:
+      return "batch";
+    case Scheduling::Policy::kRoundRobin:
+      return "rr " + std::to_string(scheduling.priority);
+    case Scheduling::Policy::kNormal:
+      break;
+  }
+  return "normal";
+}
+
 bool can_use_realtime_priority(int priority) {
   sched_param realtime{};
   realtime.sched_priority = priority;
@@ -57,7 +69,7 @@ bool can_use_realtime_priority(int priority) {
 }
 
 pid_t ProcessGroup::spawn(const std::string& label, const std::vector<std::string>& argv,
-                          const std::string& log_file, int rt_priority) {
+                          const std::string& log_file, Scheduling scheduling) {
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
@@ -81,10 +93,13 @@ pid_t ProcessGroup::spawn(const std::string& label, const std::vector<std::strin
         ::dup2(fd, STDERR_FILENO);
       }
     }
-    if (rt_priority > 0) {
+    if (scheduling.policy == Scheduling::Policy::kRoundRobin && scheduling.priority > 0) {
       sched_param realtime{};
-      realtime.sched_priority = rt_priority;
+      realtime.sched_priority = scheduling.priority;
       ::sched_setscheduler(0, SCHED_RR, &realtime);  // not permitted: stays SCHED_OTHER
+    } else if (scheduling.policy == Scheduling::Policy::kBatch) {
+      sched_param batch{};
+      ::sched_setscheduler(0, SCHED_BATCH, &batch);  // permitted to every user
     }
     ::execv(args[0], args.data());
     ::_exit(127);

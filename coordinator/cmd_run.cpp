@@ -43,8 +43,25 @@ struct RunOptions {
   bool no_plot = false;
   bool quiet = false;
   bool record_commands = false;
-  int rt_priority = 0;  // SCHED_RR priority of the world and the agents; 0: normal scheduling
+  std::string scheduling = "auto";  // --scheduling: auto, normal, batch
+  int rt_priority = 0;  // SCHED_RR priority of the world and the agents; 0: --scheduling
+  Scheduling resolved;  // what the world and the agents are started with
 };
+
+/// --rt-priority P > 0 (when permitted) wins; else --scheduling, where auto is batch in
+/// lockstep (the world's fan-out of sensing writes is not preempted by the agents it wakes:
+/// docs/performance.md) and normal in realtime (agents keep their wake-up latency).
+Scheduling resolve_scheduling(const RunOptions& options, Mode mode) {
+  Scheduling s;
+  if (options.rt_priority > 0) {
+    s.policy = Scheduling::Policy::kRoundRobin;
+    s.priority = options.rt_priority;
+  } else if (options.scheduling == "batch" ||
+             (options.scheduling == "auto" && mode == Mode::kLockstep)) {
+    s.policy = Scheduling::Policy::kBatch;
+  }
+  return s;
+}
 
 std::uint64_t new_run_id() {
   std::random_device device;
@@ -102,7 +119,7 @@ int supervise(const RunOptions& options, const Scenario& scenario, int domain,
     if (!options.mode.empty()) world_args.insert(world_args.end(), {"--mode", options.mode});
     if (options.quiet) world_args.push_back("--quiet");
     if (options.record_commands) world_args.push_back("--record-commands");
-    const pid_t world = children.spawn("world", world_args, "", options.rt_priority);
+    const pid_t world = children.spawn("world", world_args, "", options.resolved);
     std::vector<pid_t> agents;
     for (int i = 0; i < scenario.agents() && g_interrupts == 0; ++i) {
       std::vector<std::string> args = {agent_binary, "--agent", std::to_string(i)};
@@ -110,15 +127,15 @@ int supervise(const RunOptions& options, const Scenario& scenario, int domain,
       args.insert(args.end(), {"--max-peer-id", std::to_string(dds::kWorldParticipantId)});
       agents.push_back(
           children.spawn("agent " + std::to_string(i), args,
-                         logs + "/agent-" + std::to_string(i) + ".log", options.rt_priority));
+                         logs + "/agent-" + std::to_string(i) + ".log", options.resolved));
       // Stagger start-up a little: a discovery storm of many participants at once has hit
       // an internal assert of Fast DDS 2.9 (DESIGN.md).
       std::this_thread::sleep_for(std::chrono::milliseconds(scenario.agents() > 16 ? 20 : 5));
     }
     if (!options.quiet) {
       std::cout << "run: world (pid " << world << ") and " << agents.size()
-                << " agent processes on DDS domain " << domain << "; agent logs in " << logs
-                << std::endl;
+                << " agent processes on DDS domain " << domain << ", scheduling "
+                << scheduling_name(options.resolved) << "; agent logs in " << logs << std::endl;
     }
 
     bool world_done = false;
@@ -190,9 +207,13 @@ void add_run(CLI::App& app, Context& context) {
   run->add_flag("--quiet", options->quiet, "Print only the final summary line");
   run->add_flag("--record-commands", options->record_commands,
                 "Also write every applied body-frame command to DIR/commands.csv");
+  run->add_option("--scheduling", options->scheduling,
+                  "Scheduling of the world and every agent: batch (SCHED_BATCH), normal, or "
+                  "auto: batch in lockstep, normal in realtime")
+      ->check(CLI::IsMember({"auto", "normal", "batch"}));
   run->add_option("--rt-priority", options->rt_priority,
-                  "Run the world and every agent with SCHED_RR at this priority (1-99; needs "
-                  "root, CAP_SYS_NICE or RLIMIT_RTPRIO; 0: normal scheduling)")
+                  "Run the world and every agent with SCHED_RR at this priority instead (1-99; "
+                  "needs root, CAP_SYS_NICE or RLIMIT_RTPRIO; 0: --scheduling)")
       ->check(CLI::Range(0, 99));
   run->callback([options, &context] {
     Scenario scenario = load_scenario(options->scenario);
@@ -202,6 +223,10 @@ void add_run(CLI::App& app, Context& context) {
                    options->rt_priority);
       options->rt_priority = 0;
     }
+    const Mode mode = options->mode.empty()    ? scenario.runtime.mode
+                      : options->mode == "realtime" ? Mode::kRealtime
+                                                    : Mode::kLockstep;
+    options->resolved = resolve_scheduling(*options, mode);
     require_rigid_target(scenario.formation, options->allow_flexible);
     dds::require_fits_topics(scenario);
     check_faults_supported(scenario);  // rk4 with faults: exit 2 before anything starts

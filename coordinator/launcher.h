@@ -15,6 +15,19 @@ namespace sextant::cli {
 /// Throws std::runtime_error naming the places looked at when it is not found.
 std::string sibling_executable(const std::string& name);
 
+/// How a child is scheduled. kBatch is SCHED_BATCH: a woken batch task does not preempt the
+/// running one (the world's back-to-back sensing writes are not interrupted by each agent they
+/// wake), any user may choose it. kRoundRobin is SCHED_RR at `priority` (needs root,
+/// CAP_SYS_NICE or RLIMIT_RTPRIO). The child's threads inherit it.
+struct Scheduling {
+  enum class Policy { kNormal, kBatch, kRoundRobin };
+  Policy policy = Policy::kNormal;
+  int priority = 0;  // kRoundRobin only, 1..99
+};
+
+/// "normal", "batch" or "rr <priority>" (as sextant::dds::process_scheduling() reads it back).
+std::string scheduling_name(const Scheduling& scheduling);
+
 /// Children of this process. Each child gets its own process group (a terminal's Ctrl-C
 /// reaches the launcher only, which then stops the run in order) and PR_SET_PDEATHSIG, so
 /// that even a launcher killed with SIGKILL leaves no orphan behind.
@@ -32,11 +45,11 @@ class ProcessGroup {
   ProcessGroup(const ProcessGroup&) = delete;
   ProcessGroup& operator=(const ProcessGroup&) = delete;
 
-  /// Starts argv[0] with argv; stdout and stderr go to `log_file` (empty: inherited). With
-  /// rt_priority in [1, 99] the child runs SCHED_RR at that priority (its threads inherit it);
-  /// check can_use_realtime_priority() first, a child that may not just runs SCHED_OTHER.
+  /// Starts argv[0] with argv; stdout and stderr go to `log_file` (empty: inherited), with
+  /// `scheduling` (for kRoundRobin check can_use_realtime_priority() first: a child that may
+  /// not just runs SCHED_OTHER).
   pid_t spawn(const std::string& label, const std::vector<std::string>& argv,
-              const std::string& log_file = "", int rt_priority = 0);
+              const std::string& log_file = "", Scheduling scheduling = {});
   /// Children that ended since the last call (non-blocking).
   std::vector<Exit> reap();
   bool running(pid_t pid) const { return running_.count(pid) != 0; }

@@ -265,6 +265,7 @@ void WorldNode::on_status(const msg::AgentStatus& sample,
   if (sample.run() != options_.run) return;  // still starting, or another run's agent
   AgentSlot& slot = agents_[sample.agent()];
   slot.pid = sample.pid();
+  slot.scheduling = sample.scheduling();
   slot.agent_rejected = sample.rejected();
   if (sample.state() == msg::AGENT_READY) {
     const bool back = slot.ready && !slot.alive;
@@ -739,6 +740,7 @@ nlohmann::json WorldNode::finish(long steps, bool diverged, bool interrupted) {
   std::uint64_t late = 0, stale = 0, missing = 0, deadline = 0, rejected = 0, resent = 0;
   std::uint64_t commands = 0;
   double agent_compute_s = 0.0;
+  nlohmann::json agent_scheduling = nlohmann::json::array();
   {
     std::lock_guard<std::mutex> lock(mutex_);
     for (size_t i = 0; i < agents_.size(); ++i) {
@@ -753,6 +755,7 @@ nlohmann::json WorldNode::finish(long steps, bool diverged, bool interrupted) {
                            {"late", s.late}, {"stale", s.stale}, {"missing", s.missing},
                            {"deadline_missed", s.deadline_missed},
                            {"rejected_by_agent", s.agent_rejected}});
+      agent_scheduling.push_back(s.scheduling);
     }
     rejected = rejected_;
     resent = resent_;
@@ -779,6 +782,7 @@ nlohmann::json WorldNode::finish(long steps, bool diverged, bool interrupted) {
       {"agent_compute_us", commands > 0 ? 1e6 * agent_compute_s / static_cast<double>(commands)
                                         : 0.0},
       {"domain", participant_.domain()},
+      {"scheduling", {{"world", dds::process_scheduling()}, {"agents", agent_scheduling}}},
   };
   if (scenario_.runtime.mode == Mode::kRealtime) extra["rate_hz"] = scenario_.runtime.rate_hz;
   if (faults_.any()) {

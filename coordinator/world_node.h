@@ -72,6 +72,7 @@ class WorldNode {
     bool alive = true;        // liveliness not lost since
     bool responsive = true;   // answered the last lockstep round in time
     long pid = 0;
+    std::string scheduling;  // the agent process's policy, as its status said
     // Latest command received.
     bool has_command = false;
     long step = -1;

@@ -70,6 +70,7 @@ class RunWatcher(threading.Thread):
         super().__init__(daemon=True)
         self.domain = domain
         self.pids = {}
+        self.policy = {}  # pid -> scheduling policy number (/proc/PID/stat field 41)
         self.shm = set()
         self.done = threading.Event()
 
@@ -78,6 +79,9 @@ class RunWatcher(threading.Thread):
             for pid, argv in run_processes(self.domain).items():
                 self.pids[pid] = argv
                 try:
+                    with open(f"/proc/{pid}/stat") as stat:
+                        # Fields after the parenthesised command name; policy is field 41.
+                        self.policy[pid] = int(stat.read().rsplit(")", 1)[1].split()[38])
                     for fd in os.listdir(f"/proc/{pid}/fd"):
                         target = os.readlink(f"/proc/{pid}/fd/{fd}")
                         if target.startswith(SHM + "/"):
@@ -225,6 +229,10 @@ def case_lockstep_equals_sim(args):
     check(len(worlds) == 1 and worlds[0] not in agents, f"world processes seen: {worlds}")
     check(all(e["commands"] == 3000 for e in events(run_out)[-1]["agents"]),
           "every agent answers every step")
+    # Lockstep runs SCHED_BATCH by default (docs/runtime.md): seen by the kernel, as reported.
+    check(all(watcher.policy.get(pid) == os.SCHED_BATCH for pid in list(agents) + worlds),
+          f"scheduling policies seen: {watcher.policy}")
+    check(s["scheduling"] == {"world": "batch", "agents": ["batch"] * 8}, str(s["scheduling"]))
 
 
 def case_lockstep_lost_samples(args):
@@ -389,6 +397,9 @@ def case_realtime_converges(args):
     assert_nothing_left(watcher, args.domain)
     s = summary(out)
     check(s["mode"] == "realtime", str(s))
+    # Realtime keeps normal scheduling (wake-up latency) unless asked otherwise.
+    check(s["scheduling"] == {"world": "normal", "agents": ["normal"] * 8}, str(s["scheduling"]))
+    check(all(p == os.SCHED_OTHER for p in watcher.policy.values()), str(watcher.policy))
     check(s["final_bearing_error"] < 5e-3 and s["final_sync_error"] < 1e-3,
           f"realtime run did not converge within tolerance: {s}")
     totals = [e for e in events(out) if e.get("event") == "command_totals"]

@@ -3,6 +3,7 @@
 #include <arpa/inet.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <netinet/in.h>
+#include <sched.h>
 #include <sys/socket.h>
 #include <unistd.h>
 #include <spdlog/spdlog.h>
@@ -81,6 +82,23 @@ void require_ports_fit(int domain, int max_participant_id) {
     throw InputError("domain " + std::to_string(domain) + " has no RTPS ports for participant id " +
                      std::to_string(max_participant_id) + " (port " + std::to_string(port) +
                      " > 65535): use a lower domain id or fewer agents");
+  }
+}
+
+std::string process_scheduling() {
+  sched_param param{};
+  ::sched_getparam(0, &param);
+  switch (::sched_getscheduler(0)) {
+    case SCHED_BATCH:
+      return "batch";
+    case SCHED_IDLE:
+      return "idle";
+    case SCHED_RR:
+      return "rr " + std::to_string(param.sched_priority);
+    case SCHED_FIFO:
+      return "fifo " + std::to_string(param.sched_priority);
+    default:
+      return "normal";
   }
 }
 

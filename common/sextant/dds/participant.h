@@ -59,6 +59,11 @@ void require_ports_fit(int domain, int max_participant_id);
 /// Throws InputError for a value outside [0, 232].
 int resolve_domain(std::optional<int> cli_domain, int scenario_domain);
 
+/// The calling process's scheduling policy: "normal", "batch", "idle", "rr P" or "fifo P" (how
+/// `sextant run --scheduling` / `--rt-priority` started it; logged by agents, in the world's
+/// summary.json).
+std::string process_scheduling();
+
 /// One DomainParticipant with one publisher and one subscriber; owns the topics it created.
 /// Readers and writers made on it must be destroyed before it (declare it first).
 class Participant {
