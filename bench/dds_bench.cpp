@@ -13,9 +13,10 @@
 //                     (world publishes Sensing(k) -> every Command(k) back -> integrate ->
 //                     record), the exchange alone, and the start-up time until every agent
 //                     matched.
-// The second argument of both is a SCHED_RR priority (0: normal scheduling): the round trip's
-// two processes, or `sextant run --rt-priority` for the world and the agents, so that each
-// lockstep row has its baseline under the same scheduling.
+// The last argument of each is the scheduling of every process involved: 0 SCHED_OTHER, 1
+// SCHED_RR priority 1, 2 SCHED_BATCH; for LockstepStep `sextant run --scheduling normal`,
+// `--rt-priority 1`, `--scheduling batch` (the default of lockstep), so that each lockstep row
+// has its baselines under the same scheduling.
 // The pong side of the round trip is this program re-executed with --pong.
 #include <benchmark/benchmark.h>
 #include <sched.h>
@@ -131,29 +132,31 @@ int pong_main(int index) {
   return 0;
 }
 
-// Raw round trips (p50, us) of this run, per scheduling (index: SCHED_RR priority > 0): the
-// baseline of LockstepStep.
-double g_raw_p50_us[2] = {0.0, 0.0};     // driven: next ping from the listener (as the world)
-double g_raw_cv_p50_us[2] = {0.0, 0.0};  // main thread writes, waits on a condition variable
-// Bare Fast DDS fan-out rounds of this run (mean, us; LockstepStep reports a mean step too),
-// per N and scheduling: the floor of LockstepStep/N.
-std::map<int, double> g_fanout_mean_us[2];
+// Scheduling classes of the last benchmark argument.
+constexpr int kNormal = 0, kRoundRobin = 1, kBatch = 2, kClasses = 3;
 
-/// SCHED_RR at `priority` for the calling thread while in scope (0: nothing); threads and
-/// processes started meanwhile inherit it.
-class RealtimeScope {
+// Raw round trips (p50, us) of this run, per scheduling class: the baseline of LockstepStep.
+double g_raw_p50_us[kClasses] = {};     // driven: next ping from the listener (as the world)
+double g_raw_cv_p50_us[kClasses] = {};  // main thread writes, waits on a condition variable
+// Bare Fast DDS fan-out rounds of this run (mean, us; LockstepStep reports a mean step too),
+// per scheduling class and N: the floor of LockstepStep/N.
+std::map<int, double> g_fanout_mean_us[kClasses];
+
+/// The calling thread runs scheduling class `klass` while in scope (kRoundRobin: SCHED_RR 1,
+/// kBatch: SCHED_BATCH); threads and processes started meanwhile inherit it.
+class SchedulingScope {
  public:
-  RealtimeScope(benchmark::State& state, int priority) {
-    if (priority <= 0) return;
+  SchedulingScope(benchmark::State& state, int klass) {
+    if (klass == kNormal) return;
     sched_param p{};
-    p.sched_priority = priority;
-    if (::sched_setscheduler(0, SCHED_RR, &p) != 0) {
+    p.sched_priority = klass == kRoundRobin ? 1 : 0;
+    if (::sched_setscheduler(0, klass == kRoundRobin ? SCHED_RR : SCHED_BATCH, &p) != 0) {
       state.SkipWithError("SCHED_RR not permitted (needs root, CAP_SYS_NICE or RLIMIT_RTPRIO)");
       return;
     }
     active_ = true;
   }
-  ~RealtimeScope() {
+  ~SchedulingScope() {
     if (!active_) return;
     sched_param p{};
     ::sched_setscheduler(0, SCHED_OTHER, &p);
@@ -170,9 +173,9 @@ class RealtimeScope {
 /// then 5000 measured.
 void RawRoundTrip(benchmark::State& state) {
   const bool driven = state.range(0) == 1;
-  const int priority = static_cast<int>(state.range(1));
-  RealtimeScope realtime(state, priority);
-  if (realtime.failed(state)) return;
+  const int klass = static_cast<int>(state.range(1));
+  SchedulingScope scheduling(state, klass);
+  if (scheduling.failed(state)) return;
   const int warm = 200, measured = 5000, total = warm + measured;
   const pid_t child = ::fork();
   if (child == 0) {
@@ -244,23 +247,23 @@ void RawRoundTrip(benchmark::State& state) {
   ::waitpid(child, &status, 0);  // the pong leaves when the ping participant is gone
   std::sort(rtts.begin(), rtts.end());
   const double p50 = rtts[rtts.size() / 2];
-  (driven ? g_raw_p50_us : g_raw_cv_p50_us)[priority > 0] = p50 * 1e6;
+  (driven ? g_raw_p50_us : g_raw_cv_p50_us)[klass] = p50 * 1e6;
   state.counters["p50_us"] = p50 * 1e6;
   state.counters["p90_us"] = rtts[rtts.size() * 9 / 10] * 1e6;
   state.counters["p99_us"] = rtts[rtts.size() * 99 / 100] * 1e6;
 }
-BENCHMARK(RawRoundTrip)->ArgsProduct({{0, 1}, {0, 1}})->UseManualTime()->Iterations(1)
+BENCHMARK(RawRoundTrip)->ArgsProduct({{0, 1}, {kNormal, kRoundRobin, kBatch}})->UseManualTime()->Iterations(1)
     ->Unit(benchmark::kMicrosecond);
 
-/// range(0) = N echo processes, range(1) = SCHED_RR priority. One round: N Sensing writes back
+/// range(0) = N echo processes, range(1) = scheduling class. One round: N Sensing writes back
 /// to back (a topic per echo, as the world's sensing topics), then the N Commands back on one
 /// topic; the listener that receives the last of them writes the next round (as the driven
 /// lockstep world does). 200 warm-up rounds, then 2000 measured.
 void RawFanOut(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  const int priority = static_cast<int>(state.range(1));
-  RealtimeScope realtime(state, priority);
-  if (realtime.failed(state)) return;
+  const int klass = static_cast<int>(state.range(1));
+  SchedulingScope scheduling(state, klass);
+  if (scheduling.failed(state)) return;
   const int warm = 200, measured = 2000, total = warm + measured;
   std::vector<pid_t> children;
   for (int i = 0; i < n; ++i) {
@@ -381,15 +384,15 @@ void RawFanOut(benchmark::State& state) {
   const double p50 = rounds[rounds.size() / 2];
   double mean = 0.0;
   for (double r : rounds) mean += r / static_cast<double>(rounds.size());
-  g_fanout_mean_us[priority > 0][n] = mean * 1e6;
+  g_fanout_mean_us[klass][n] = mean * 1e6;
   state.counters["mean_us"] = mean * 1e6;
   state.counters["p50_us"] = p50 * 1e6;
   state.counters["p90_us"] = rounds[rounds.size() * 9 / 10] * 1e6;
-  const double raw = g_raw_p50_us[priority > 0], raw_cv = g_raw_cv_p50_us[priority > 0];
+  const double raw = g_raw_p50_us[klass], raw_cv = g_raw_cv_p50_us[klass];
   if (raw > 0.0) state.counters["x_raw_rtt"] = mean * 1e6 / raw;  // as LockstepStep: mean / p50
   if (raw_cv > 0.0) state.counters["x_raw_rtt_cv"] = mean * 1e6 / raw_cv;
 }
-BENCHMARK(RawFanOut)->ArgsProduct({{2, 8, 32}, {0, 1}})->UseManualTime()->Iterations(1)
+BENCHMARK(RawFanOut)->ArgsProduct({{2, 8, 32}, {kNormal, kRoundRobin, kBatch}})->UseManualTime()->Iterations(1)
     ->Unit(benchmark::kMicrosecond);
 
 /// A bearing-rigid 3-D formation of n agents: vertex i >= 1 sees up to three predecessors
@@ -420,7 +423,10 @@ std::string formation_scenario(int n, long steps) {
 
 void LockstepStep(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  const int priority = static_cast<int>(state.range(1));
+  const int klass = static_cast<int>(state.range(1));
+  const char* scheduling = klass == kRoundRobin ? " --rt-priority 1"
+                           : klass == kBatch    ? " --scheduling batch"
+                                                : " --scheduling normal";
   const long steps = 1000;
   const std::string dir =
       (std::filesystem::temp_directory_path() / ("sextant-dds-bench-" + std::to_string(::getpid())))
@@ -433,8 +439,7 @@ void LockstepStep(benchmark::State& state) {
     const std::string out = dir + "/run-" + std::to_string(n);
     const std::string command = std::string("'") + SEXTANT_CLI + "' run '" + scenario +
                                 "' --out '" + out + "' --quiet --no-plot --domain " +
-                                std::to_string(bench_domain() + 1) + " --rt-priority " +
-                                std::to_string(priority) + " > '" + dir +
+                                std::to_string(bench_domain() + 1) + scheduling + " > '" + dir +
                                 "/run.log' 2>&1";
     if (std::system(command.c_str()) != 0) {
       state.SkipWithError(("sextant run failed; see " + dir + "/run.log").c_str());
@@ -449,16 +454,16 @@ void LockstepStep(benchmark::State& state) {
   }
   state.counters["startup_s"] = startup_s;
   state.counters["exchange_us"] = exchange_us;
-  const double raw = g_raw_p50_us[priority > 0], raw_cv = g_raw_cv_p50_us[priority > 0];
+  const double raw = g_raw_p50_us[klass], raw_cv = g_raw_cv_p50_us[klass];
   if (raw > 0.0) state.counters["x_raw_rtt"] = step_us / raw;
   if (raw_cv > 0.0) state.counters["x_raw_rtt_cv"] = step_us / raw_cv;
-  const auto fanout = g_fanout_mean_us[priority > 0].find(n);
-  if (fanout != g_fanout_mean_us[priority > 0].end()) {
+  const auto fanout = g_fanout_mean_us[klass].find(n);
+  if (fanout != g_fanout_mean_us[klass].end()) {
     state.counters["x_fanout"] = step_us / fanout->second;
   }
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(LockstepStep)->ArgsProduct({{2, 8, 32}, {0, 1}})->UseManualTime()->Iterations(1)
+BENCHMARK(LockstepStep)->ArgsProduct({{2, 8, 32}, {kNormal, kRoundRobin, kBatch}})->UseManualTime()->Iterations(1)
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
