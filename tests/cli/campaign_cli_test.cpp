@@ -102,5 +102,18 @@ TEST(Unit, CampaignCliRefusesBadVaryBeforeAnythingRuns) {
   }
 }
 
+TEST(Unit, CampaignCliRefusesAnUnknownSchedulingPolicy) {
+  const fs::path dir = test_dir();
+  const fs::path base = delayed_fig11(dir);
+  const fs::path out = dir / "bad";
+  const CliRun run = sextant("campaign " + base.string() + " --vary control.gain=1 --distributed" +
+                                 " --scheduling fast --out " + out.string(),
+                             dir);
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_NE(run.err.find("--scheduling: fast not in {auto,normal,batch}"), std::string::npos)
+      << run.err;
+  EXPECT_FALSE(fs::exists(out / "runs")) << "a variant ran";
+}
+
 }  // namespace
 }  // namespace sextant
