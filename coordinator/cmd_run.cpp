@@ -219,8 +219,8 @@ void add_run(CLI::App& app, Context& context) {
     Scenario scenario = load_scenario(options->scenario);
     if (options->rt_priority > 0 && !can_use_realtime_priority(options->rt_priority)) {
       spdlog::warn("--rt-priority {}: SCHED_RR is not permitted here (needs root, "
-                   "CAP_SYS_NICE or RLIMIT_RTPRIO); running with normal scheduling",
-                   options->rt_priority);
+                   "CAP_SYS_NICE or RLIMIT_RTPRIO); running with --scheduling {}",
+                   options->rt_priority, options->scheduling);
       options->rt_priority = 0;
     }
     const Mode mode = options->mode.empty()    ? scenario.runtime.mode
