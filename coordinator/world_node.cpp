@@ -265,7 +265,9 @@ void WorldNode::on_status(const msg::AgentStatus& sample,
   if (sample.run() != options_.run) return;  // still starting, or another run's agent
   AgentSlot& slot = agents_[sample.agent()];
   slot.pid = sample.pid();
-  slot.scheduling = sample.scheduling();
+  // A policy name is a few characters (dds::process_scheduling()); anything else is not
+  // copied into summary.json.
+  slot.scheduling = sample.scheduling().size() <= 16 ? sample.scheduling() : "(invalid)";
   slot.agent_rejected = sample.rejected();
   if (sample.state() == msg::AGENT_READY) {
     const bool back = slot.ready && !slot.alive;

@@ -2,6 +2,7 @@
 // rejection of bad samples (wrong sizes, NaN, wrong agent id) with an error, never a crash.
 // The last test runs a real AgentNode against a fake world on its own DDS domain (loopback).
 #include <gtest/gtest.h>
+#include <sched.h>
 
 #include <atomic>
 #include <chrono>
@@ -19,6 +20,7 @@
 #include "sextant/core/error.h"
 #include "sextant/dds/convert.h"
 #include "sextant/dds/endpoints.h"
+#include "sextant/dds/participant.h"
 #include "sextant/dds/qos.h"
 #include "sextant/dds/topics.h"
 
@@ -226,6 +228,20 @@ TEST(DdsSamples, SensingAndCommandAreDataShareable) {
       EXPECT_NE(qos.data_sharing().kind(), eprosima::fastdds::dds::OFF);
     }
   }
+}
+
+TEST(DdsSamples, ProcessSchedulingNamesThePolicyOfTheCallingThread) {
+  // What agents put in their status and the world in summary.json (`sextant run --scheduling`).
+  std::string seen;
+  std::thread probe([&] {
+    sched_param none{};
+    ASSERT_EQ(::sched_setscheduler(0, SCHED_BATCH, &none), 0);  // permitted to every user
+    seen = process_scheduling();
+    ASSERT_EQ(::sched_setscheduler(0, SCHED_OTHER, &none), 0);
+    seen += "," + process_scheduling();
+  });
+  probe.join();
+  EXPECT_EQ(seen, "batch,normal");
 }
 
 TEST(DdsAgentNode, RejectsBadSamplesAndAnswersGoodOnes) {
