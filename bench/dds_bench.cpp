@@ -65,7 +65,7 @@ using Clock = std::chrono::steady_clock;
 
 int bench_domain() {
   const char* env = std::getenv("SEXTANT_BENCH_DOMAIN");
-  return env ? std::atoi(env) : 150;
+  return env ? std::atoi(env) : 170;  // clear of the tests' domains (139-150)
 }
 
 // The round trip uses exactly what a lockstep round uses: the ping is a Sensing sample on the

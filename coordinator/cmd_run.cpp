@@ -10,8 +10,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <iterator>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
+#include <set>
+#include <string>
 #include <thread>
 
 #include "cli.h"
@@ -43,6 +47,7 @@ struct RunOptions {
   bool no_plot = false;
   bool quiet = false;
   bool record_commands = false;
+  bool kill_processes = false;  // scripted kills end the agent's process (realtime only)
   std::string scheduling = "auto";  // --scheduling: auto, normal, batch
   int rt_priority = 0;  // SCHED_RR priority of the world and the agents; 0: --scheduling
   Scheduling resolved;  // what the world and the agents are started with
@@ -74,6 +79,34 @@ std::int64_t now_ns() {
              std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
+
+/// Reads the lines the world appends to events.jsonl, a complete line at a time.
+class EventTail {
+ public:
+  explicit EventTail(std::string path) : path_(std::move(path)) {}
+  std::vector<nlohmann::json> poll() {
+    std::vector<nlohmann::json> lines;
+    std::ifstream in(path_, std::ios::binary);
+    if (!in) return lines;
+    in.seekg(static_cast<std::streamoff>(offset_));
+    std::string chunk((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    size_t start = 0;
+    for (size_t end = chunk.find('\n'); end != std::string::npos;
+         start = end + 1, end = chunk.find('\n', start)) {
+      try {
+        lines.push_back(nlohmann::json::parse(chunk.substr(start, end - start)));
+      } catch (const nlohmann::json::exception&) {
+        // not a line of ours: skipped
+      }
+    }
+    offset_ += start;
+    return lines;
+  }
+
+ private:
+  std::string path_;
+  size_t offset_ = 0;
+};
 
 /// Supervises one run; returns the exit code.
 int supervise(const RunOptions& options, const Scenario& scenario, int domain,
@@ -119,15 +152,26 @@ int supervise(const RunOptions& options, const Scenario& scenario, int domain,
     if (!options.mode.empty()) world_args.insert(world_args.end(), {"--mode", options.mode});
     if (options.quiet) world_args.push_back("--quiet");
     if (options.record_commands) world_args.push_back("--record-commands");
+    if (options.kill_processes) std::filesystem::remove(out + "/events.jsonl");  // no stale line
     const pid_t world = children.spawn("world", world_args, "", options.resolved);
     std::vector<pid_t> agents;
+    std::vector<std::vector<std::string>> agent_args;
+    std::vector<int> incarnation;  // processes started per agent so far
+    auto spawn_agent = [&](int i) {
+      const std::string suffix =
+          incarnation[i] == 0 ? "" : "-" + std::to_string(incarnation[i] + 1);
+      ++incarnation[i];
+      return children.spawn("agent " + std::to_string(i), agent_args[i],
+                            logs + "/agent-" + std::to_string(i) + suffix + ".log",
+                            options.resolved);
+    };
     for (int i = 0; i < scenario.agents() && g_interrupts == 0; ++i) {
       std::vector<std::string> args = {agent_binary, "--agent", std::to_string(i)};
       args.insert(args.end(), common.begin(), common.end());
       args.insert(args.end(), {"--max-peer-id", std::to_string(dds::kWorldParticipantId)});
-      agents.push_back(
-          children.spawn("agent " + std::to_string(i), args,
-                         logs + "/agent-" + std::to_string(i) + ".log", options.resolved));
+      agent_args.push_back(std::move(args));
+      incarnation.push_back(0);
+      agents.push_back(spawn_agent(i));
       // Stagger start-up a little: a discovery storm of many participants at once has hit
       // an internal assert of Fast DDS 2.9 (DESIGN.md).
       std::this_thread::sleep_for(std::chrono::milliseconds(scenario.agents() > 16 ? 20 : 5));
@@ -141,13 +185,42 @@ int supervise(const RunOptions& options, const Scenario& scenario, int domain,
     bool world_done = false;
     bool forwarded = false;
     auto forwarded_at = std::chrono::steady_clock::now();
+    EventTail events(out + "/events.jsonl");
+    std::set<pid_t> killed;  // ended by the script: their exit is no failure
     while (!world_done) {
+      if (options.kill_processes && !forwarded) {
+        // Scripted kills for real: the world announces them in events.jsonl as it reaches
+        // their steps; the agent's process is ended with SIGKILL (no goodbye: the world finds
+        // out by its liveliness lease) and a new one is started at the restart.
+        for (const nlohmann::json& e : events.poll()) {
+          const std::string name = e.value("event", "");
+          const int i = e.value("agent", -1);
+          if ((name != "agent_killed" && name != "agent_restarted") || i < 0 ||
+              i >= static_cast<int>(agents.size())) {
+            continue;
+          }
+          if (name == "agent_killed" && children.running(agents[i])) {
+            children.signal(agents[i], SIGKILL);
+            killed.insert(agents[i]);
+            if (!options.quiet) {
+              std::cout << "run: agent " << i << " (pid " << agents[i] << ") killed as scripted"
+                        << std::endl;
+            }
+          } else if (name == "agent_restarted") {
+            agents[i] = spawn_agent(i);
+            if (!options.quiet) {
+              std::cout << "run: agent " << i << " restarted as scripted (pid " << agents[i]
+                        << ")" << std::endl;
+            }
+          }
+        }
+      }
       for (const ProcessGroup::Exit& e : children.reap()) {
         if (e.pid == world) {
           world_done = true;
           code = e.signaled ? 1 : e.code;
           if (e.signaled) spdlog::error("the world process died (signal {})", e.code - 128);
-        } else if (!forwarded && (e.signaled || e.code != 0)) {
+        } else if (!forwarded && killed.count(e.pid) == 0 && (e.signaled || e.code != 0)) {
           spdlog::warn("{} (pid {}) exited with {} {}", e.label, e.pid,
                        e.signaled ? "signal" : "code", e.signaled ? e.code - 128 : e.code);
         }
@@ -207,6 +280,9 @@ void add_run(CLI::App& app, Context& context) {
   run->add_flag("--quiet", options->quiet, "Print only the final summary line");
   run->add_flag("--record-commands", options->record_commands,
                 "Also write every applied body-frame command to DIR/commands.csv");
+  run->add_flag("--kill-processes", options->kill_processes,
+                "Carry out the scenario's kill faults on the agents' processes (SIGKILL at the "
+                "kill, a new process at the restart) instead of in the world; realtime only");
   run->add_option("--scheduling", options->scheduling,
                   "Scheduling of the world and every agent: batch (SCHED_BATCH), normal, or "
                   "auto: batch in lockstep, normal in realtime")
@@ -227,6 +303,10 @@ void add_run(CLI::App& app, Context& context) {
                       : options->mode == "realtime" ? Mode::kRealtime
                                                     : Mode::kLockstep;
     options->resolved = resolve_scheduling(*options, mode);
+    if (options->kill_processes && mode == Mode::kLockstep) {
+      throw InputError("--kill-processes needs runtime.mode realtime (or --mode realtime): in "
+                       "lockstep a kill acts in the world, so that the run equals `sim`");
+    }
     require_rigid_target(scenario.formation, options->allow_flexible);
     dds::require_fits_topics(scenario);
     check_faults_supported(scenario);  // rk4 with faults: exit 2 before anything starts

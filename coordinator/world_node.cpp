@@ -264,6 +264,12 @@ void WorldNode::on_status(const msg::AgentStatus& sample,
   status_writer_agent_[info.publication_handle] = sample.agent();
   if (sample.run() != options_.run) return;  // still starting, or another run's agent
   AgentSlot& slot = agents_[sample.agent()];
+  if (slot.status_writer != info.publication_handle) {
+    // Another process of this agent (a restart): not ready until it says so, whatever its
+    // liveliness says meanwhile.
+    slot.status_writer = info.publication_handle;
+    slot.ready = false;
+  }
   slot.pid = sample.pid();
   // A policy name is a few characters (dds::process_scheduling()); anything else is not
   // copied into summary.json.
@@ -295,6 +301,8 @@ void WorldNode::on_liveliness(const eprosima::fastdds::dds::LivelinessChangedSta
   const auto it = status_writer_agent_.find(status.last_publication_handle);
   if (it == status_writer_agent_.end()) return;  // not yet heard of: no sample, not ready
   AgentSlot& slot = agents_[it->second];
+  // A writer of a process this agent's current one replaced: its lease ending says nothing.
+  if (status.last_publication_handle != slot.status_writer) return;
   // Lost: the writer's lease expired (alive -> not alive) or it left while alive. Back: it
   // became alive again. A writer removed after it was already not alive changes nothing.
   const bool lost = status.not_alive_count_change > 0 || status.alive_count_change < 0;
@@ -747,7 +755,11 @@ nlohmann::json WorldNode::finish(long steps, bool diverged, bool interrupted) {
     std::lock_guard<std::mutex> lock(mutex_);
     for (size_t i = 0; i < agents_.size(); ++i) {
       const AgentSlot& s = agents_[i];
-      if (!live(s)) lost.push_back(static_cast<int>(i));
+      // An agent dead by the script at the end (a kill without restart, or one whose process
+      // `run --kill-processes` ended) is not a failure of the run.
+      if (!live(s) && !faults_.killed(static_cast<int>(i), steps)) {
+        lost.push_back(static_cast<int>(i));
+      }
       late += s.late;
       stale += s.stale;
       missing += s.missing;

@@ -73,6 +73,9 @@ class WorldNode {
     bool responsive = true;   // answered the last lockstep round in time
     long pid = 0;
     std::string scheduling;  // the agent process's policy, as its status said
+    // The status writer of the agent's current process: a process that replaced another
+    // (restarted) makes the old writer's later liveliness changes irrelevant.
+    eprosima::fastrtps::rtps::InstanceHandle_t status_writer;
     // Latest command received.
     bool has_command = false;
     long step = -1;

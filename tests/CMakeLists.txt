@@ -17,13 +17,13 @@ foreach(source ${SEXTANT_CLI_TESTS})
 endforeach()
 
 # Distributed runtime (issue 4): multi-process loopback tests, each case on its own DDS domain
-# (141-149; 140 is dds_samples_test's, 139 multihost's) so that they run in parallel with ctest -j2; plus the
+# (141-150; 140 is dds_samples_test's, 139 multihost's) so that they run in parallel with ctest -j2; plus the
 # sample conversion/rejection test with an in-process agent node.
 if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
   find_package(Python3 COMPONENTS Interpreter REQUIRED)
   set(SEXTANT_DDS_CASES lockstep_equals_sim realtime_converges frame_rotation sigint_cleanup
     agent_crash_cleanup lockstep_lost_samples lockstep_faults_equal_sim realtime_faults
-    campaign_distributed)
+    campaign_distributed realtime_process_kill)
   set(domain 141)
   foreach(case IN LISTS SEXTANT_DDS_CASES)
     add_test(NAME dds_runtime.${case}

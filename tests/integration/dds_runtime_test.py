@@ -516,6 +516,61 @@ def case_agent_crash(args):
     assert_nothing_left(watcher, args.domain)
 
 
+def case_realtime_process_kill(args):
+    """`run --kill-processes`: the scripted kill of agent 3 at 1 s ends its process (SIGKILL)
+    and a new process replaces it at the restart (3 s). The world finds the first one lost by
+    its liveliness lease and the second back, the second answers again and moves, the run
+    succeeds with no agent lost, and nothing of either process is left. In lockstep the flag is
+    refused before anything starts."""
+    refused = subprocess.run([args.sextant, "run", os.path.join(args.source_dir, FIG12),
+                              "--out", os.path.join(args.work, "refused"), "--kill-processes",
+                              "--domain", str(args.domain)],
+                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                             timeout=60)
+    check(refused.returncode == 2 and "--kill-processes needs runtime.mode realtime"
+          in refused.stdout, f"lockstep --kill-processes: {refused.returncode}\n{refused.stdout}")
+    check(not os.path.exists(os.path.join(args.work, "refused", "logs")), "a refused run started")
+
+    scenario = variant(args, "process-kill", integration="{dt: 0.01, duration: 8.0}",
+                       runtime="{mode: realtime, rate_hz: 100, max_command_age_s: 0.05}")
+    with open(scenario, "a") as f:
+        f.write("\nfaults:\n  - {at: 1.0, kill: 3, restart_after: 2.0}\n")
+    out = os.path.join(args.work, "run")
+    watcher, output = watched_run(args, scenario, out, "--kill-processes")
+    agent3 = sorted(pid for pid, argv in watcher.pids.items()
+                    if os.path.basename(argv[0]) == "sextant-agent" and
+                    argv[argv.index("--agent") + 1] == "3")
+    check(len(agent3) == 2, f"agent 3 processes seen: {agent3}\n{output}")
+    first, second = agent3  # pids grow (no wrap-around in a few seconds)
+    check(f"agent 3 (pid {first}) killed as scripted" in output and
+          f"agent 3 restarted as scripted (pid {second})" in output, output)
+    s = summary(out)
+    check(s["agents_lost"] == [], f"agents lost: {s['agents_lost']}")
+    e = [x for x in events(out) if x.get("agent") == 3 and x.get("event") in
+         ("agent_killed", "agent_lost", "agent_restarted", "agent_back")]
+    names = [x["event"] for x in e]
+    check(names == ["agent_killed", "agent_lost", "agent_restarted", "agent_back"],
+          f"agent 3 events: {e}")
+    check(e[1]["reason"] == "liveliness" and e[1]["pid"] == first and e[3]["pid"] == second,
+          f"agent 3 events: {e}")
+    back_t = e[3]["t"]
+    check(e[0]["t"] == 1.0 and e[2]["t"] == 3.0 and 3.0 < back_t < 6.0, f"agent 3 events: {e}")
+    totals = [x for x in events(out) if x.get("event") == "command_totals"][0]["agents"]
+    # About 100 commands before the kill; the new process answers for the seconds after it
+    # came back.
+    check(totals[3]["commands"] > 100 + 100 * (8.0 - back_t) * 0.5, f"agent 3 totals: {totals[3]}")
+    with open(os.path.join(out, "logs", "agent-3-2.log")) as f:
+        check("spec of run" in f.read(), "the new agent 3 process never got its spec")
+    poses = []
+    with open(os.path.join(out, "trajectory.csv")) as f:
+        next(f)
+        for line in f:
+            t, agent, *pose = line.strip().split(",")
+            if agent == "3" and float(t) > back_t + 0.1:
+                poses.append(pose)
+    check(len(poses) > 50 and poses[0] != poses[-1], "agent 3 did not move after it came back")
+
+
 CASES = {
     "lockstep_equals_sim": case_lockstep_equals_sim,
     "lockstep_lost_samples": case_lockstep_lost_samples,
@@ -526,6 +581,7 @@ CASES = {
     "frame_rotation": case_frame_rotation,
     "sigint_cleanup": case_sigint,
     "agent_crash_cleanup": case_agent_crash,
+    "realtime_process_kill": case_realtime_process_kill,
 }
 
 

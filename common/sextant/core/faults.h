@@ -41,6 +41,8 @@ class FaultInjector {
   /// not ask the agent for a command that would not arrive.
   bool answers(int agent, long step) const;
 
+  /// Whether a kill fault holds agent i dead at `step` (between its `at` and its restart).
+  bool killed(int agent, long step) const;
   /// The commands the world holds over step `step`, from `computed[i]`, the command agent i
   /// computed from the state of that step (ignored where answers() is false). Must be called
   /// for the steps 0, 1, 2, ... in order; writes the events of faults that start or end there.
@@ -77,7 +79,6 @@ class FaultInjector {
     Command latest;
   };
 
-  bool killed(int agent, long step) const;
   bool dropped(const Window& w, int agent, long step) const;
   double delay_steps(int agent, long step) const;
   void emit(nlohmann::json line, long step) const;
