@@ -167,6 +167,26 @@ class SchedulingScope {
   bool active_ = false;
 };
 
+/// Starts echo process `index` (this program with --pong; -1: RawRoundTrip's one echo).
+pid_t spawn_echo(int index) {
+  const pid_t child = ::fork();
+  if (child == 0) {
+    const std::string arg = std::to_string(index);
+    ::execl("/proc/self/exe", "dds_bench", "--pong", arg.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  return child;
+}
+
+/// The options of the measuring side's participant.
+dds::ParticipantOptions measuring_participant(int participant_id, const char* name) {
+  dds::ParticipantOptions options;
+  options.domain = bench_domain();
+  options.participant_id = participant_id;
+  options.name = name;
+  return options;
+}
+
 /// range(0) = 0: the main thread writes the ping and waits on a condition variable for the
 /// pong (the runtime before the driven lockstep); 1: driven, the next ping is written from the
 /// listener callback that received the pong (what the world does now). 200 warm-up rounds,
@@ -177,18 +197,10 @@ void RawRoundTrip(benchmark::State& state) {
   SchedulingScope scheduling(state, klass);
   if (scheduling.failed(state)) return;
   const int warm = 200, measured = 5000, total = warm + measured;
-  const pid_t child = ::fork();
-  if (child == 0) {
-    ::execl("/proc/self/exe", "dds_bench", "--pong", "-1", static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
+  const pid_t child = spawn_echo(-1);
   std::vector<double> rtts;
   {
-    dds::ParticipantOptions options;
-    options.domain = bench_domain();
-    options.participant_id = 1;
-    options.name = "dds_bench-ping";
-    dds::Participant participant(options);
+    dds::Participant participant(measuring_participant(1, "dds_bench-ping"));
     std::mutex mutex;
     std::condition_variable answered;
     std::vector<Clock::time_point> sent(static_cast<size_t>(total) + 1);
@@ -266,22 +278,10 @@ void RawFanOut(benchmark::State& state) {
   if (scheduling.failed(state)) return;
   const int warm = 200, measured = 2000, total = warm + measured;
   std::vector<pid_t> children;
-  for (int i = 0; i < n; ++i) {
-    const pid_t child = ::fork();
-    if (child == 0) {
-      const std::string index = std::to_string(i);
-      ::execl("/proc/self/exe", "dds_bench", "--pong", index.c_str(), static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-    children.push_back(child);
-  }
+  for (int i = 0; i < n; ++i) children.push_back(spawn_echo(i));
   std::vector<double> rounds;
   {
-    dds::ParticipantOptions options;
-    options.domain = bench_domain();
-    options.participant_id = 0;
-    options.name = "dds_bench-fanout";
-    dds::Participant participant(options);
+    dds::Participant participant(measuring_participant(0, "dds_bench-fanout"));
     std::mutex mutex;
     std::condition_variable finished;
     std::vector<Clock::time_point> sent(static_cast<size_t>(total) + 1);
