@@ -299,11 +299,11 @@ void add_run(CLI::App& app, Context& context) {
                    options->rt_priority, options->scheduling);
       options->rt_priority = 0;
     }
-    const Mode mode = options->mode.empty()    ? scenario.runtime.mode
-                      : options->mode == "realtime" ? Mode::kRealtime
-                                                    : Mode::kLockstep;
-    options->resolved = resolve_scheduling(*options, mode);
-    if (options->kill_processes && mode == Mode::kLockstep) {
+    if (!options->mode.empty()) {  // as sextant-world applies --mode
+      scenario.runtime.mode = options->mode == "realtime" ? Mode::kRealtime : Mode::kLockstep;
+    }
+    options->resolved = resolve_scheduling(*options, scenario.runtime.mode);
+    if (options->kill_processes && scenario.runtime.mode == Mode::kLockstep) {
       throw InputError("--kill-processes needs runtime.mode realtime (or --mode realtime): in "
                        "lockstep a kill acts in the world, so that the run equals `sim`");
     }
