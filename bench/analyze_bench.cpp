@@ -11,6 +11,7 @@
 //   BM_ComponentsSparse / BM_ComponentsDense   Tron et al. Thm 10 + Cor 11, sparse QR vs SVD
 //   BM_RankDense      numerical rank of the dense R(p) by SVD
 //   BM_Certificate    the certificate of certificate.h alone (grid rows /0, Henneberg rows /1)
+//   BM_ExactRank      the exact rank over F_p of exact_rank.h alone (Henneberg frameworks)
 //   BM_AnalyzeHenneberg  the whole analysis of a random minimally rigid Henneberg framework
 //                     (`sextant generate henneberg`, seed 1, half of the steps of type II): a
 //                     random graph, so no small separators and sparse factorisations fill in
@@ -22,6 +23,7 @@
 #include "sextant/generate/frameworks.h"
 #include "sextant/rigidity/certificate.h"
 #include "sextant/rigidity/components.h"
+#include "sextant/rigidity/exact_rank.h"
 #include "sextant/rigidity/framework_analysis.h"
 #include "sextant/rigidity/rigidity.h"
 #include "sparse_rank.h"
@@ -119,6 +121,22 @@ void BM_Certificate(benchmark::State& state) {
   state.counters["margin"] = c.smallest_margin;
 }
 
+void BM_ExactRank(benchmark::State& state) {
+  std::mt19937_64 rng(1);
+  const sextant::Formation h = sextant::henneberg_framework(
+      rng, static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  sextant::ExactRankOptions options;
+  options.operation_limit = 1e12;
+  sextant::ExactRankCertificate c;
+  for (auto _ : state) {
+    c = sextant::certify_rank_modular(h.graph, h.positions, options);
+    benchmark::DoNotOptimize(c.rigid);
+  }
+  if (!c.rigid) state.SkipWithError(c.why.c_str());
+  state.counters["order"] = c.order;
+  state.counters["operations"] = c.operations;
+}
+
 void BM_RankSparse(benchmark::State& state) {
   const Framework f = generic_framework(static_cast<int>(state.range(0)),
                                         static_cast<int>(state.range(1)), 1);
@@ -192,6 +210,7 @@ BENCHMARK(BM_Certificate)->Apply([](auto* b) {
   }
   b->ArgNames({"d", "n", "henneberg"})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 });
+BENCHMARK(BM_ExactRank)->Apply([](auto* b) { sizes(b, {1000, 10000}); });
 BENCHMARK(BM_RankSparse)->Apply([](auto* b) { sizes(b, {100, 1000, 10000, 100000}); });
 BENCHMARK(BM_ComponentsSparse)->Apply([](auto* b) { sizes(b, {100, 1000, 10000, 100000}); });
 BENCHMARK(BM_ComponentsDense)->Apply([](auto* b) { sizes(b, {100, 1000}); });

@@ -74,6 +74,7 @@ FrameworkAnalysis analyze_framework(const Graph& graph,
   if (a.sparse) {
     SparseRigidityOptions sparse_options;
     sparse_options.certificate = options.certificate;
+    sparse_options.exact_flop_threshold = options.exact_flop_threshold;
     sparse_options.eigenvalue = options.eigenvalue;
     a.rigidity = analyze_rigidity_sparse(graph, positions, sparse_options);
     // analyze_rigidity_sparse computed lambda_{d+2} for the bearings of `positions`; it is
@@ -81,7 +82,8 @@ FrameworkAnalysis analyze_framework(const Graph& graph,
     const Bearings own = bearings_of(graph, positions);
     const bool same = bearings.rows() == own.rows() && bearings.cols() == own.cols() &&
                       bearings == own;
-    certified_same_bearings = same && a.rigidity.rank_decided_by == "certificate";
+    certified_same_bearings = same && (a.rigidity.rank_decided_by == "certificate" ||
+                                       a.rigidity.rank_decided_by == "modular");
     if (a.rigidity.infinitesimally_rigid && !same && options.eigenvalue) {
       std::string why;
       const double lambda = rigidity_eigenvalue_sparse(graph, bearings, 60, &why);
@@ -174,6 +176,8 @@ std::string analysis_report(const FrameworkAnalysis& a, const Graph& graph) {
     out << ": infinitesimally bearing rigid (Zhao & Zelazo Thm 4)";
     if (r.rank_decided_by == "certificate") {
       out << ", certified by vertex additions and body merges (no factorisation)";
+    } else if (r.rank_decided_by == "modular") {
+      out << ", certified by its exact rank over F_p, p = 2^31 - 1 (no factorisation)";
     }
     out << "\n";
     if (std::isnan(r.rigidity_eigenvalue)) {

@@ -15,6 +15,7 @@
 
 #include "sextant/base/error.h"
 #include "sextant/rigidity/certificate.h"
+#include "sextant/rigidity/exact_rank.h"
 
 namespace sextant {
 
@@ -431,17 +432,22 @@ void certified_eigenvalue(const Eigen::SparseMatrix<double>& Rt,
   report.rigidity_eigenvalue = std::numeric_limits<double>::quiet_NaN();
   if (!options.eigenvalue) {
     report.rigidity_eigenvalue_unresolved =
-        "lambda_{d+2} not computed: the rank was certified by vertex additions and body merges "
-        "and the eigenvalue was not asked for";
+        "lambda_{d+2} not computed: the rank was certified (" + report.rank_decided_by +
+        ") and the eigenvalue was not asked for";
     return;
   }
   const int d = static_cast<int>(positions.rows());
-  const LowSpectrum s = low_spectrum(Rt, d, 60, options.cholesky_flop_limit);
+  // The exact rank was tried because the factorisation was predicted above
+  // exact_flop_threshold: it is not run for the eigenvalue either.
+  const double limit = report.rank_decided_by == "modular"
+                           ? std::min(options.cholesky_flop_limit, options.exact_flop_threshold)
+                           : options.cholesky_flop_limit;
+  const LowSpectrum s = low_spectrum(Rt, d, 60, limit);
   std::ostringstream why;
   if (s.too_expensive) {
     why << "lambda_{d+2} not computed exactly: the sparse Cholesky of R~^T R~ and 60 inverse "
            "iterations would take about "
-        << s.predicted_flops << " flops (limit " << options.cholesky_flop_limit
+        << s.predicted_flops << " flops (limit " << limit
         << "); rigidity_eigenvalue_upper_bound is a Lanczos upper bound";
   } else {
     const double lambda = resolved_lambda(s, default_sparse_tolerance(Rt), report.rigidity_eigenvalue_unresolved);
@@ -504,10 +510,27 @@ RigidityReport analyze_rigidity_sparse(const Graph& graph,
   // certifies the rank when it converged and is clearly positive (above kEigenvalueTolerance
   // max(1, max diag) and above the QR's tolerance squared). Otherwise, e.g. when not rigid, the
   // rank comes from the rank-revealing QR as before.
+  // Where CHOLMOD predicts a factorisation above exact_flop_threshold (random graphs without
+  // small separators, e.g. 2-D Henneberg frameworks with edge splits), the exact rank over F_p
+  // (exact_rank.h) is tried first: a proof for the positions as given, in O(N nnz) work. When it
+  // proves nothing the algebra below runs as before.
   bool certified = false;
   LowSpectrum s;
   if (d >= 1 && d * n >= d + 2) {
-    s = low_spectrum(Rt, d, 60);
+    s = low_spectrum(Rt, d, 60, options.certificate ? options.exact_flop_threshold
+                                                    : std::numeric_limits<double>::infinity());
+    if (s.too_expensive) {
+      const ExactRankCertificate exact = certify_rank_modular(graph, positions, options.exact);
+      if (exact.rigid) {
+        report.rank = report.required_rank;
+        report.rank_decided_by = "modular";
+        report.infinitesimally_rigid = true;  // Thm 4
+        report.globally_rigid = true;         // Thm 5
+        certified_eigenvalue(Rt, positions, options, report);
+        return report;
+      }
+      s = low_spectrum(Rt, d, 60);
+    }
     const double tol = default_sparse_tolerance(Rt);
     if (s.ok && s.converged && s.scaling <= s.tolerance &&
         s.lambda > std::max(s.tolerance, tol * tol)) {

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "sextant/geometry/graph.h"
+#include "sextant/rigidity/exact_rank.h"
 #include "sextant/rigidity/rigidity.h"
 
 namespace sextant {
@@ -48,6 +49,12 @@ struct SparseRigidityOptions {
   /// symbolic analysis predicts at most this many flops for the factorisation plus 60 block
   /// solves; above, Lanczos gives an upper bound and its residual instead.
   double cholesky_flop_limit = 1e11;
+  /// When the certificate is on and does not cover every agent, and CHOLMOD predicts more than
+  /// this many flops for the factorisation of the algebraic path, the rank is first tried
+  /// exactly over F_p (exact_rank.h; `exact` bounds its work): where the factor fills in, that
+  /// is cheaper than the Cholesky and the QR, and it is exact. 1e10 flops take a few seconds.
+  double exact_flop_threshold = 1e10;
+  ExactRankOptions exact;
 };
 
 RigidityReport analyze_rigidity_sparse(const Graph& graph,

@@ -19,9 +19,11 @@ struct AnalysisOptions {
   int dense_rank_limit = 120;      // dense SVD rank tests (incl. R^K) while d n <= this
   int suggest_agent_limit = 5000;  // no suggestions beyond (the greedy is quadratic in k_L)
   bool components = true;          // false: rigid components only when not rigid
-  /// Sparse path: try the certificate of certificate.h before any factorisation (false: the
-  /// algebraic path alone, as before the certificate existed; for comparisons).
+  /// Sparse path: try the certificate of certificate.h before any factorisation, and the exact
+  /// rank of exact_rank.h where the factorisation is predicted above `exact_flop_threshold`
+  /// flops (false: the algebraic path alone, as before either existed; for comparisons).
   bool certificate = true;
+  double exact_flop_threshold = 1e10;
   /// false: lambda_{d+2} is not computed when the certificate decided the rank (the launch
   /// gate needs the rank test only); it is then null with the reason.
   bool eigenvalue = true;

@@ -81,7 +81,8 @@ struct RigidityReport {
   double rigidity_eigenvalue = 0.0;
   std::string rigidity_eigenvalue_unresolved;
   /// What decided the rank: "svd" (dense singular values), "certificate" (vertex additions and
-  /// body merges, certificate.h: a proof, no factorisation), "cholesky" (lambda_{d+2} of
+  /// body merges, certificate.h: a proof, no factorisation), "modular" (the exact rank over
+  /// F_p of the positions as given, exact_rank.h: a proof), "cholesky" (lambda_{d+2} of
   /// R~^T R~ by sparse Cholesky and inverse iteration) or "qr" (rank-revealing sparse QR).
   std::string rank_decided_by;
   /// "certificate" only: the smallest margin of its steps (certificate.h).
