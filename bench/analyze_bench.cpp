@@ -82,6 +82,7 @@ void analyze_each_iteration(benchmark::State& state, const sextant::Graph& graph
     if (!a.rigidity.infinitesimally_rigid || !a.components.rigid) state.SkipWithError("not rigid");
     benchmark::DoNotOptimize(a.rigidity.rigidity_eigenvalue);
     state.counters["certified"] = a.rigidity.rank_decided_by == "certificate";
+    state.counters["exact"] = a.rigidity.rank_decided_by == "modular";
     state.counters["lambda"] = a.rigidity.rigidity_eigenvalue;
     state.counters["lambda_upper"] = a.rigidity.rigidity_eigenvalue_upper_bound;
   }
