@@ -17,7 +17,8 @@
 //                     D = 0: --discovery simple, 1: --discovery server, 2: the default auto)
 //                     for N up to 256: start-up, step, step per agent, against RawFanOut/N of
 //                     the same run, and the proportional set size (PSS) and threads of every
-//                     agent process, sampled while the run goes.
+//                     agent process, sampled while the run goes; x_fanout compares the means,
+//                     x_fanout_p50 the medians (summary.json exchange_p50_us, RawFanOut p50).
 // The last argument of each is the scheduling of every process involved: 0 SCHED_OTHER, 1
 // SCHED_RR priority 1, 2 SCHED_BATCH; for LockstepStep `sextant run --scheduling normal`,
 // `--rt-priority 1`, `--scheduling batch` (the default of lockstep), so that each lockstep row
@@ -156,6 +157,7 @@ double g_raw_cv_p50_us[kClasses] = {};  // main thread writes, waits on a condit
 // Bare Fast DDS fan-out rounds of this run (mean, us; LockstepStep reports a mean step too),
 // per scheduling class and N: the floor of LockstepStep/N.
 std::map<int, double> g_fanout_mean_us[kClasses];
+std::map<int, double> g_fanout_p50_us;  // RawFanOut/N/batch: median round after its warm-up
 std::map<int, double> g_fanout_startup_s;  // batch: until every echo matched, per N
 
 /// The calling thread runs scheduling class `klass` while in scope (kRoundRobin: SCHED_RR 1,
@@ -464,6 +466,7 @@ void RawFanOut(benchmark::State& state) {
   double mean = 0.0;
   for (double r : rounds) mean += r / static_cast<double>(rounds.size());
   g_fanout_mean_us[klass][n] = mean * 1e6;
+  if (klass == kBatch) g_fanout_p50_us[n] = p50 * 1e6;
   g_fanout_startup_s[n] = state.counters["startup_s"];
   state.counters["mean_us"] = mean * 1e6;
   state.counters["us_per_echo"] = mean * 1e6 / n;
@@ -510,7 +513,7 @@ std::string formation_scenario(int n, long steps) {
 /// One `sextant run` of the benchmark formation in lockstep with `options`, its numbers from
 /// summary.json (wall_s: the whole command); false with a skip message when the run fails.
 struct RunNumbers {
-  double step_us = 0.0, exchange_us = 0.0, startup_s = 0.0, wall_s = 0.0;
+  double step_us = 0.0, exchange_us = 0.0, exchange_p50_us = 0.0, startup_s = 0.0, wall_s = 0.0;
 };
 bool run_formation(benchmark::State& state, const std::string& dir, const std::string& scenario,
                    int n, const std::string& options, RunNumbers& numbers) {
@@ -529,6 +532,7 @@ bool run_formation(benchmark::State& state, const std::string& dir, const std::s
   const nlohmann::json summary = nlohmann::json::parse(in);
   numbers.step_us = summary.at("step_wall_us").get<double>();
   numbers.exchange_us = summary.at("exchange_us").get<double>();
+  numbers.exchange_p50_us = summary.at("exchange_p50_us").get<double>();
   numbers.startup_s = summary.at("startup_s").get<double>();
   state.SetIterationTime(numbers.step_us * 1e-6);
   return true;
@@ -665,6 +669,13 @@ void ScaleStep(benchmark::State& state) {
     const auto fanout = g_fanout_mean_us[kBatch].find(n);
     if (fanout != g_fanout_mean_us[kBatch].end()) {
       state.counters["x_fanout"] = numbers.step_us / fanout->second;
+    }
+    // Medians: the floor's rounds after 200 of warm-up, the run's exchanges (a short run's
+    // first rounds are slower and weigh in its mean step).
+    state.counters["p50_us_per_agent"] = numbers.exchange_p50_us / n;
+    const auto median = g_fanout_p50_us.find(n);
+    if (median != g_fanout_p50_us.end() && median->second > 0.0) {
+      state.counters["x_fanout_p50"] = numbers.exchange_p50_us / median->second;
     }
     const auto bare = g_fanout_startup_s.find(n);
     if (bare != g_fanout_startup_s.end() && bare->second > 0.0) {

@@ -160,6 +160,22 @@ TEST(LockstepRound, TheExchangeTimesGoIntoTheStatistics) {
   const nlohmann::json fields = stats.summary_fields(1);
   EXPECT_NEAR(fields["exchange_us"].get<double>(), 400.0, 1e-6);
   EXPECT_NEAR(fields["publish_us"].get<double>(), 100.0, 1e-6);
+  EXPECT_NEAR(fields["exchange_p50_us"].get<double>(), 400.0, 1e-3);
+}
+
+TEST(RunStatistics, ExchangeQuantilesLeaveOutTheSlowFirstRounds) {
+  // Ten exchanges: three slow first rounds (5 ms) and seven of 1..7 ms / 10: the mean counts the
+  // slow ones, the median (nearest rank) is the 5th smallest, the 90th percentile the 9th.
+  RunStatistics stats(1);
+  const auto t0 = Clock::now();
+  const auto us = [](long n) { return std::chrono::microseconds(n); };
+  for (int k = 0; k < 3; ++k) stats.exchange(t0, t0, t0 + us(5000));
+  for (int k = 1; k <= 7; ++k) stats.exchange(t0, t0, t0 + us(100 * k));
+  const nlohmann::json fields = stats.summary_fields(10);
+  EXPECT_NEAR(fields["exchange_us"].get<double>(), (15000.0 + 2800.0) / 10, 1e-3);
+  EXPECT_NEAR(fields["exchange_p50_us"].get<double>(), 500.0, 1e-2);
+  EXPECT_NEAR(fields["exchange_p90_us"].get<double>(), 5000.0, 1e-1);
+  EXPECT_EQ(RunStatistics(1).summary_fields(0)["exchange_p50_us"].get<double>(), 0.0);
 }
 
 TEST(CommandHold, HoldsTheNewestCommandUntilItsMeasurementIsTooOld) {

@@ -68,6 +68,7 @@ class RunStatistics {
   double agent_compute_s_ = 0.0;
   double exchange_s_ = 0.0;
   double publish_s_ = 0.0;
+  std::vector<float> exchange_times_s_;  // every exchange (4 bytes a step), for the quantiles
   long exchanges_ = 0;
 };
 
