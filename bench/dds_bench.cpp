@@ -27,6 +27,7 @@
 #include <benchmark/benchmark.h>
 #include <sched.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -103,7 +104,12 @@ std::string ping_topic(int index) {
   return index < 0 ? std::string("bench/ping") : "bench/ping/" + std::to_string(index);
 }
 
+volatile sig_atomic_t g_pong_stop = 0;  // SIGTERM to an echo: leave as if the pinger had gone
+
 int pong_main(int index, bool client) {
+  struct sigaction stop {};
+  stop.sa_handler = [](int) { g_pong_stop = 1; };
+  ::sigaction(SIGTERM, &stop, nullptr);
   dds::ParticipantOptions options;
   options.domain = bench_domain();
   options.participant_id = index < 0 ? 2 : 1 + index;
@@ -138,8 +144,13 @@ int pong_main(int index, bool client) {
       });
   {
     // Asleep until the pinging side leaves: no wake-ups of its own beside the middleware's.
+    // A SIGTERM (the benchmark failed, or died: PR_SET_PDEATHSIG) is seen within 200 ms, so
+    // the participant is deleted and its shared-memory segments with it.
     std::unique_lock<std::mutex> lock(mutex);
-    changed.wait_for(lock, std::chrono::seconds(600), [&] { return gone; });
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(600);
+    while (!gone && g_pong_stop == 0 && std::chrono::steady_clock::now() < deadline) {
+      changed.wait_for(lock, std::chrono::milliseconds(200), [&] { return gone; });
+    }
   }
   // Leave only after the pinging participant is gone too: 32 echoes leaving while it still
   // runs its lease checks once tripped an assertion inside Fast DDS 2.9.1
@@ -187,8 +198,11 @@ class SchedulingScope {
 
 /// Starts echo process `index` (this program with --pong; -1: RawRoundTrip's one echo).
 pid_t spawn_echo(int index, bool client = false) {
+  const pid_t parent = ::getpid();
   const pid_t child = ::fork();
   if (child == 0) {
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);  // an echo never outlives the benchmark
+    if (::getppid() != parent) ::_exit(1);
     const std::string arg = std::to_string(index);
     const std::string domain = "--domain=" + std::to_string(bench_domain());
     ::execl("/proc/self/exe", "dds_bench", "--pong", arg.c_str(), domain.c_str(),
@@ -354,7 +368,7 @@ void RawFanOut(benchmark::State& state) {
   for (int i = 0; i < n; ++i) children.push_back(spawn_echo(i, server));
   std::vector<double> rounds;
   Footprints echoes;
-  {
+  try {
     dds::ParticipantOptions options = measuring_participant(0, "dds_bench-fanout");
     options.max_peer_id = n;  // its echoes have ids 1..n (as the world announces to its agents)
     if (server) options.discovery = dds::Discovery::kServer;
@@ -455,6 +469,11 @@ void RawFanOut(benchmark::State& state) {
     }
     pings.clear();
     if (done) rounds.assign(all.begin() + 1 + warm, all.end());
+  } catch (const std::exception& e) {
+    // E.g. the discovery server's port still held: the echoes are told to leave (they would
+    // wait for a pinger that never comes), and the row is skipped, not the whole run.
+    for (pid_t child : children) ::kill(child, SIGTERM);
+    state.SkipWithError(e.what());
   }
   for (pid_t child : children) {
     int status = 0;
