@@ -73,7 +73,7 @@ using Clock = std::chrono::steady_clock;
 
 /// --domain=D of this program: the baselines' domain; the lockstep runs use D + 1. The default
 /// is clear of the tests' domains (139-163).
-int g_domain = 170;
+int g_domain = 70;
 int bench_domain() { return g_domain; }
 
 // The round trip uses exactly what a lockstep round uses: the ping is a Sensing sample on the

@@ -43,8 +43,10 @@ foreach(source ${SEXTANT_CLI_TESTS})
   endif()
 endforeach()
 
-# Distributed runtime (issue 4): multi-process loopback tests, each case on its own DDS domain
-# (141-152; 140 is dds_samples_test's, 139 multihost's) so that they run in parallel with ctest -j2; plus the
+# Distributed runtime (issue 4): multi-process loopback tests, each case on its own DDS domain,
+# all below 102: domain d's RTPS ports start at 7400 + 250 d, and from 102 up they lie in Linux's
+# ephemeral port range (32768-60999), where another socket can take a fixed port first
+# (41-52; 40 is dds_samples_test's, 39 multihost's) so that they run in parallel with ctest -j2; plus the
 # sample conversion/rejection test with an in-process agent node.
 if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
   find_package(Python3 COMPONENTS Interpreter REQUIRED)
@@ -59,7 +61,7 @@ if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
   add_executable(sextant-test-intruder support/intruder.cpp)
   sextant_warnings(sextant-test-intruder)
   target_link_libraries(sextant-test-intruder PRIVATE sextant::dds)
-  set(domain 141)
+  set(domain 41)
   foreach(case IN LISTS SEXTANT_DDS_CASES)
     add_test(NAME dds_runtime.${case}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/integration/dds_runtime_test.py
@@ -75,21 +77,21 @@ if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
   add_test(NAME dds_runtime.multihost
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/integration/multihost_test.py
       --sextant $<TARGET_FILE:sextant> --source-dir ${PROJECT_SOURCE_DIR}
-      --domain 139 --work ${CMAKE_CURRENT_BINARY_DIR}/dds_runtime)
+      --domain 39 --work ${CMAKE_CURRENT_BINARY_DIR}/dds_runtime)
   set_tests_properties(dds_runtime.multihost PROPERTIES LABELS "dds;integration"
     SKIP_RETURN_CODE 77 TIMEOUT 120)
   # Four "hosts" on a bridge: the world (the run's discovery server) on one, the agents spread
-  # over the other three as its clients, on a topic per agent (issue 9); domain 154.
+  # over the other three as its clients, on a topic per agent (issue 9); domain 54.
   add_test(NAME dds_runtime.multihost_discovery_server
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/integration/multihost_test.py
       --sextant $<TARGET_FILE:sextant> --source-dir ${PROJECT_SOURCE_DIR} --hosts 4
-      --discovery server --domain 154 --work ${CMAKE_CURRENT_BINARY_DIR}/dds_runtime_hosts4)
+      --discovery server --domain 54 --work ${CMAKE_CURRENT_BINARY_DIR}/dds_runtime_hosts4)
   set_tests_properties(dds_runtime.multihost_discovery_server PROPERTIES
     LABELS "dds;integration" SKIP_RETURN_CODE 77 TIMEOUT 120)
   # Faults on the wire between those two hosts (issue 10, docs/reliability.md): loss by
   # nftables on the agents' host, and partitions of it (link down, then up), in realtime;
-  # domains 164 (loss) and 165 (partition). Skipped (77) where namespaces cannot be made.
-  set(domain 164)
+  # domains 64 (loss) and 65 (partition). Skipped (77) where namespaces cannot be made.
+  set(domain 64)
   foreach(case loss partition)
     add_test(NAME wire_faults.${case}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/integration/wire_faults_test.py
@@ -106,9 +108,9 @@ if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
   set_tests_properties(netns.hosts PROPERTIES LABELS "integration" SKIP_RETURN_CODE 77
     TIMEOUT 60)
   # DDS-Security (docs/security.md): secure runs, intruders without or with the wrong
-  # credentials, bad credential sets. Domains 166-169 and 171, 172; exit 77 (skipped) without
+  # credentials, bad credential sets. Domains 66-69 and 71, 72; exit 77 (skipped) without
   # the security plugins or openssl.
-  set(domain 166)
+  set(domain 66)
   foreach(case lockstep_equals_sim realtime_converges unauthenticated_intruder permissions
       bad_credentials keep_credentials)
     add_test(NAME security.${case}
@@ -119,27 +121,27 @@ if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
     set_tests_properties(security.${case} PROPERTIES LABELS "dds;integration;security"
       SKIP_RETURN_CODE 77 TIMEOUT 180)
     math(EXPR domain "${domain} + 1")
-    if(domain EQUAL 170)
-      set(domain 171)
+    if(domain EQUAL 70)
+      set(domain 71)
     endif()
   endforeach()
   sextant_test(dds_samples_test SOURCES integration/dds_samples_test.cpp
     LIBS sextant::agent LABELS dds)
 
   # `run --agent-program` with programs that cannot serve: a bad path (exit 2), one that exits
-  # at once, one that never becomes ready (exit 1, naming them). Domain 163.
+  # at once, one that never becomes ready (exit 1, naming them). Domain 63.
   add_test(NAME agent_program.errors
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/integration/agent_program_test.py
-      --sextant $<TARGET_FILE:sextant> --source-dir ${PROJECT_SOURCE_DIR} --domain 163
+      --sextant $<TARGET_FILE:sextant> --source-dir ${PROJECT_SOURCE_DIR} --domain 63
       --work ${CMAKE_CURRENT_BINARY_DIR}/agent_program)
   set_tests_properties(agent_program.errors PROPERTIES LABELS "integration;dds" TIMEOUT 180)
 
   # The installed and packaged Sextant (issue 11, docs/install.md): install.relocatable,
   # install.custom_law (examples/custom_law against an installed prefix), install.deb; domains
-  # 160-162. They install the whole build tree (cmake --install, cpack), which writes the build
+  # 60-62. They install the whole build tree (cmake --install, cpack), which writes the build
   # tree's install manifest: one at a time. relocatable exits 77 (skipped) where a mount
   # namespace cannot hide the source and build trees.
-  set(domain 160)
+  set(domain 60)
   foreach(case relocatable custom_law deb)
     add_test(NAME install.${case}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.py ${case}

@@ -1,7 +1,7 @@
 // `sextant run` (the world and one process per agent over DDS, loopback) as the CLI shows it:
 // the world's progress as JSON lines (`--json`, passed on to sextant-world) and `--quiet`; the
-// options `campaign --distributed` passes on to it. Each test on its own DDS domain (155, 156;
-// the integration tests have 139-150, the benchmarks 170) so that they run beside the others.
+// options `campaign --distributed` passes on to it. Each test on its own DDS domain (55, 56;
+// the integration tests have 39-72, the benchmarks 70) so that they run beside the others.
 #include <gtest/gtest.h>
 
 #include <regex>
@@ -16,8 +16,8 @@ namespace {
 
 using namespace ::sextant::testing;
 
-constexpr int kDomain = 155;
-constexpr int kCampaignDomain = 156;
+constexpr int kDomain = 55;
+constexpr int kCampaignDomain = 56;
 
 /// Fig. 4(a) for one simulated second: 100 lockstep steps.
 fs::path short_two_agents(const fs::path& dir) {

@@ -29,7 +29,7 @@
 namespace sextant::dds {
 namespace {
 
-constexpr int kDomain = 140;  // this test's own domain (tests/CMakeLists.txt lists them)
+constexpr int kDomain = 40;  // this test's own domain (tests/CMakeLists.txt lists them)
 
 AgentSpec two_neighbour_spec() {
   AgentSpec spec;

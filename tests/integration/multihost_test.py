@@ -28,7 +28,7 @@ Exit 77 (ctest: skipped) when network namespaces cannot be made here (not root, 
 CAP_NET_ADMIN, no `ip`). The namespaces, processes and /dev/shm bookkeeping are
 deploy/netns/hosts.py's.
 
-usage: multihost_test.py --sextant BIN --source-dir DIR --work DIR [--domain 149] [--steps N]
+usage: multihost_test.py --sextant BIN --source-dir DIR --work DIR [--domain 49] [--steps N]
                          [--hosts 2..8] [--discovery simple|server]
 """
 import argparse
@@ -312,7 +312,7 @@ def main():
     parser.add_argument("--sextant", required=True)
     parser.add_argument("--source-dir", required=True)
     parser.add_argument("--work", required=True)
-    parser.add_argument("--domain", type=int, default=149)
+    parser.add_argument("--domain", type=int, default=49)
     parser.add_argument("--steps", type=int, default=None,
                         help="shorten the scenario to this many steps (default: all 3000)")
     parser.add_argument("--hosts", type=int, default=2, help="hosts: A for the world, the "

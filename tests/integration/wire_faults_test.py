@@ -488,7 +488,7 @@ def main():
     parser.add_argument("--sextant", required=True)
     parser.add_argument("--source-dir", required=True)
     parser.add_argument("--work", default=None)
-    parser.add_argument("--domain", type=int, default=164)
+    parser.add_argument("--domain", type=int, default=64)
     args = parser.parse_args()
     args.sextant = os.path.abspath(args.sextant)
     args.source_dir = os.path.abspath(args.source_dir)
