@@ -26,7 +26,9 @@ int agent_main(int argc, char** argv, const ControllerFactory& controllers,
     options.controllers = controllers;
     options.sensing_filter = program.sensing_filter;
     AgentNode node(options);
-    return node.run(stop);
+    const int code = node.run(stop);
+    app::outputs_complete(code);  // the run is over: what is left is leaving the domain
+    return code;
   });
 }
 

@@ -80,6 +80,19 @@ AgentNode::AgentNode(const AgentOptions& options)
       dds::reader_qos(dds::TopicKind::kFormationSpec, Mode::kLockstep),
       [this](const msg::FormationSpec& sample, const eprosima::fastdds::dds::SampleInfo& info) {
         on_spec(sample, participant_of(info.publication_handle));
+      },
+      [this](const eprosima::fastdds::dds::LivelinessChangedStatus& status) {
+        // The world's spec writer: its liveliness is the world's own (participants have no
+        // lease, docs/reliability.md). Lapsed: cut off or dead; alive again: back.
+        const ParticipantId writer = participant_of(status.last_publication_handle);
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (!world_ || writer != *world_) return;
+        if (status.not_alive_count_change > 0) {
+          world_watch_.world_silent(std::chrono::steady_clock::now());
+        } else if (status.alive_count_change > 0) {
+          world_watch_.world_heard();
+        }
+        wake_.notify_all();
       });
 }
 
@@ -331,7 +344,7 @@ int AgentNode::run(const std::atomic<bool>& stop) {
         cut_off = world_watch_.cut_off();
         if (cut_off) {
           spdlog::warn(
-              "agent {}: the world's participant lease expired (cut off, or gone); "
+              "agent {}: the world fell silent (its liveliness lapsed: cut off, or gone); "
               "waiting up to {} s for it to come back",
               options_.agent, options_.world_lost_timeout_s);
         } else {

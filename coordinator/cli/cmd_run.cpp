@@ -57,14 +57,9 @@ struct RunOptions : RunOutputOptions, ProcessOptions {
 constexpr int kDiscoveryServerAbove = 32;
 
 /// What a run of `agents` processes needs on this kind of machine (2 cores): they start one
-/// after the other, and until all are matched a busy process answers late. Above
-/// kLongLeaseAbove agents every participant's lease grows with n (3 s for 64, 16 s for 256), so
-/// that no participant is dropped while all start (a crash is still seen within the agents'
-/// own 1 s liveliness); the default start-up timeout is 60 s, or one second per agent above.
-constexpr int kLongLeaseAbove = 64;
-double participant_lease_s(int agents) {
-  return agents > kLongLeaseAbove ? agents / 16.0 : 0.0;  // 0: the profile's
-}
+/// after the other, and until all are matched a busy process answers late. No participant is
+/// ever dropped by a participant lease (the profiles' is infinite, docs/reliability.md); the
+/// default start-up timeout is 60 s, or one second per agent above.
 double default_start_timeout_s(int agents) { return std::max(60.0, 1.0 * agents); }
 
 bool use_discovery_server(const RunOptions& options, int agents) {
@@ -193,9 +188,6 @@ launcher::RunPlan plan_run(const RunOptions& options, const Scenario& scenario, 
   if (!security_dir.empty()) common.insert(common.end(), {"--secure", security_dir});
   if (use_per_agent_topics(options, scenario.agents())) {
     common.insert(common.end(), {"--topics", "per-agent"});
-  }
-  if (const double lease = participant_lease_s(scenario.agents()); lease > 0.0) {
-    common.insert(common.end(), {"--participant-lease", std::to_string(lease)});
   }
 
   launcher::RunPlan plan;

@@ -37,10 +37,12 @@
         <builtin>
           <discovery_config>
             <discoveryProtocol>SIMPLE</discoveryProtocol>
-            <!-- A dead agent is noticed within the lease (default 20 s is far too slow). -->
-            <leaseDuration>
-              <sec>3</sec>
-            </leaseDuration>
+            <!-- No participant lease: nobody is ever dropped by one. A dead or cut-off process
+                 is seen by its writers' liveliness instead (an agent's status writer, 1 s; the
+                 world's spec writer, 3 s), so a partition ends without rediscovery, and no
+                 lease timer can race a participant's goodbye, which aborts Fast DDS 2.9.1
+                 (PDP.cpp:1140; docs/reliability.md, "Leaving a run"). -->
+            <leaseDuration>DURATION_INFINITY</leaseDuration>
             <leaseAnnouncement>
               <sec>0</sec>
               <nanosec>500000000</nanosec>

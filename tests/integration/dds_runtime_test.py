@@ -163,6 +163,29 @@ def finish_run(process, timeout=120):
     return process.returncode, output
 
 
+def exits(out):
+    """How every process of the run ended, as the launcher recorded it (logs/exits.jsonl)."""
+    with open(os.path.join(out, "logs", "exits.jsonl")) as f:
+        return [json.loads(line) for line in f if line.strip()]
+
+
+def check_no_crash(out, output, allowed=()):
+    """No process of the run ended by a signal nobody sent it (an abort inside the middleware
+    among them), and none printed that it ended by one after its outputs were complete
+    (common/app's last resort, docs/reliability.md): the order of leaving keeps Fast DDS off
+    its racing path. `allowed`: (process, signal) pairs the test itself caused."""
+    ended = exits(out)
+    check(any(e["process"] == "world" for e in ended), f"no exit of the world recorded: {ended}")
+    crashed = [e for e in ended if e.get("by") == "itself" and
+               (e["process"], e["signal"]) not in allowed]
+    check(not crashed, f"processes of the run crashed: {crashed}\n{output}")
+    logs = [os.path.join(out, "logs", f) for f in os.listdir(os.path.join(out, "logs"))
+            if f.endswith(".log")]
+    caught = [path for path in logs if "after its outputs were complete" in open(path).read()]
+    check(not caught and "after its outputs were complete" not in output,
+          f"a process was ended by a signal while leaving: {caught}\n{output}")
+
+
 def watched_run(args, scenario, out, *extra, expect=0, timeout=120, data_sharing=True):
     watcher = RunWatcher(args.domain)
     watcher.start()
@@ -171,6 +194,7 @@ def watched_run(args, scenario, out, *extra, expect=0, timeout=120, data_sharing
     watcher.stop()
     check(code == expect, f"sextant run exited {code}, expected {expect}:\n{output}")
     assert_nothing_left(watcher, args.domain, data_sharing)
+    check_no_crash(out, output)
     return watcher, output
 
 
@@ -618,6 +642,7 @@ def case_agent_crash(args):
     lost = [e for e in events(out) if e.get("event") == "agent_lost"]
     check(len(lost) == 1 and lost[0]["agent"] == 5, f"agent_lost events: {lost}")
     assert_nothing_left(watcher, args.domain)
+    check_no_crash(out, output, allowed={("agent 5", signal.SIGKILL)})
 
 
 def case_realtime_process_kill(args):
@@ -691,12 +716,6 @@ CASES = {
 }
 
 
-# The assertion of Fast DDS 2.9.1 that a lease timer of a released participant proxy trips
-# (PDP.cpp: `GUID_t::unknown() != remote_participant->m_guid`), as the aborted process prints it
-# and as its stack (common/app's fatal-signal handler) names it.
-FASTDDS_LEASE_ASSERTION = "check_remote_participant_liveliness"
-
-
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("case", choices=sorted(CASES))
@@ -717,23 +736,11 @@ def main():
     if stale:
         print(f"removed port files of domain {args.domain} left by a killed earlier run: {stale}")
     started = time.time()
-    for attempt in (1, 2):
-        try:
-            CASES[args.case](args)
-            break
-        except Failure as e:
-            # Fast DDS 2.9.1 itself can abort a process when many remote participants leave
-            # at once (docs/reliability.md, "Known: an assertion inside Fast DDS 2.9.1"). That
-            # crash alone, recognised by its own message in the run's output, is retried once;
-            # every other failure fails.
-            if attempt == 1 and FASTDDS_LEASE_ASSERTION in str(e):
-                print(f"RETRY {args.case}: a process aborted inside Fast DDS "
-                      f"({FASTDDS_LEASE_ASSERTION}); once more:\n{e}")
-                shutil.rmtree(args.work, ignore_errors=True)
-                os.makedirs(args.work)
-                continue
-            print(f"FAIL {args.case}: {e}")
-            return 1
+    try:
+        CASES[args.case](args)
+    except Failure as e:
+        print(f"FAIL {args.case}: {e}")
+        return 1
     print(f"PASS {args.case} ({time.time() - started:.1f} s)")
     return 0
 

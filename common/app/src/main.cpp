@@ -7,6 +7,7 @@
 
 #include <csignal>
 #include <cstring>
+#include <atomic>
 #include <exception>
 #include <iostream>
 
@@ -43,8 +44,21 @@ const char* fatal_signal_name(int signal) {  // strsignal may allocate: not in a
   }
 }
 
+/// outputs_complete(): the exit code a fatal signal turns into; -1 before.
+std::atomic<int> g_earned_exit{-1};
+const char* g_program = "sextant";  // for the line of a fatal signal after outputs_complete()
+
 void on_fatal_signal(int signal) {
   const char* name = fatal_signal_name(signal);
+  const int earned = g_earned_exit.load();
+  if (earned >= 0) {
+    // The run's record is already complete: end as the run earned, and say what happened.
+    const char* parts[] = {"\n", g_program, ": ended by ", name,
+                           " after its outputs were complete (inside the middleware while "
+                           "leaving the domain; docs/reliability.md); exit code as earned\n"};
+    for (const char* part : parts) (void)!::write(STDERR_FILENO, part, std::strlen(part));
+    ::_exit(earned);
+  }
   const char prefix[] = "\nfatal signal: ";
   (void)!::write(STDERR_FILENO, prefix, sizeof prefix - 1);
   (void)!::write(STDERR_FILENO, name, std::strlen(name));
@@ -74,8 +88,21 @@ void report_fatal_signals() {
 
 }  // namespace
 
+void outputs_complete(int exit_code) {
+#ifndef SEXTANT_ASAN
+  g_earned_exit = exit_code;
+#else
+  (void)exit_code;
+#endif
+}
+
 int run(CLI::App& cli, int argc, char** argv, const std::function<int()>& body) {
   const std::string program = cli.get_name().empty() ? "sextant" : cli.get_name();
+#ifndef SEXTANT_ASAN
+  static std::string named;  // lives as long as the process: the handler reads it
+  named = program;
+  g_program = named.c_str();
+#endif
   report_fatal_signals();
   try {
     cli.parse(argc, argv);  // a sub-command's callback runs in here

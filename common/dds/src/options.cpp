@@ -38,10 +38,6 @@ void add_participant_options(CLI::App& app, ParticipantCli& options,
   app.add_option("--discovery-address", options.participant.discovery_address,
                  "ADDRESS[:PORT] where the discovery server listens (server) or is found "
                  "(client); default 127.0.0.1 at the world's metatraffic port of the domain");
-  app.add_option("--participant-lease", options.participant.lease_s,
-                 "Seconds the others wait for this participant's announcements (default: the "
-                 "profile's, 3 s; `sextant run` sets more for many agents)")
-      ->check(CLI::Range(0.5, 3600.0));
   app.add_option("--secure", options.participant.security_dir,
                  "DDS-Security with the credential set in DIR (`sextant security init`; "
                  "docs/security.md)");

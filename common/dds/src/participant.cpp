@@ -237,12 +237,6 @@ Participant::Participant(const ParticipantOptions& options) : domain_(options.do
     qos.wire_protocol().builtin.initialPeersList = peers;
   }
   if (options.discovery != Discovery::kSimple) apply_discovery(options, qos);
-  if (options.lease_s > 0.0) {
-    auto& discovery = qos.wire_protocol().builtin.discovery_config;
-    discovery.leaseDuration = eprosima::fastrtps::Duration_t(options.lease_s);
-    // Announced six times a lease, as the profile's 0.5 s of 3 s.
-    discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(options.lease_s / 6.0);
-  }
   if (options.secure()) {
     if (options.identity.empty()) {
       throw InputError("security: --secure " + options.security_dir + " needs an identity");

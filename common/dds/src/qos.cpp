@@ -89,6 +89,13 @@ dds::DataWriterQos writer_qos(TopicKind topic, Mode /*mode: the same QoS in both
     qos.liveliness().lease_duration = seconds(kAgentLeaseSeconds);
     qos.liveliness().announcement_period = seconds(kAgentLeaseSeconds / 4.0);
   }
+  if (topic == TopicKind::kFormationSpec) {
+    // The world's own liveliness as its agents see it (WorldWatch): asserted by its
+    // participant, six times a lease.
+    qos.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
+    qos.liveliness().lease_duration = seconds(kWorldLeaseSeconds);
+    qos.liveliness().announcement_period = seconds(kWorldLeaseSeconds / 6.0);
+  }
   return qos;
 }
 
@@ -99,6 +106,10 @@ dds::DataReaderQos reader_qos(TopicKind topic, Mode /*mode*/) {
   if (topic == TopicKind::kStatus) {
     qos.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
     qos.liveliness().lease_duration = seconds(kAgentLeaseSeconds);
+  }
+  if (topic == TopicKind::kFormationSpec) {
+    qos.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
+    qos.liveliness().lease_duration = seconds(kWorldLeaseSeconds);
   }
   if (topic == TopicKind::kCommand) {
     // One unkeyed topic for the commands of every agent: a round's answers may arrive

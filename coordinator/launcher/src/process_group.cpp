@@ -126,7 +126,9 @@ std::vector<ProcessGroup::Exit> ProcessGroup::reap() {
       } else if (r == *it) {
         e.code = WEXITSTATUS(status);
       }
+      e.signaled_by_us = signaled_.count(e.pid) != 0;
       exits.push_back(e);
+      exits_.push_back(e);
       it = running_.erase(it);
     } else {
       ++it;
@@ -135,8 +137,10 @@ std::vector<ProcessGroup::Exit> ProcessGroup::reap() {
   return exits;
 }
 
-void ProcessGroup::signal(pid_t pid, int signal) const {
-  if (running(pid)) ::kill(pid, signal);
+void ProcessGroup::signal(pid_t pid, int signal) {
+  if (!running(pid)) return;
+  signaled_.insert(pid);
+  ::kill(pid, signal);
 }
 
 bool ProcessGroup::wait_all(std::chrono::milliseconds grace) {
@@ -150,7 +154,10 @@ bool ProcessGroup::wait_all(std::chrono::milliseconds grace) {
 
 void ProcessGroup::terminate_all(std::chrono::milliseconds grace) {
   reap();
-  for (pid_t pid : running_) ::kill(pid, SIGTERM);
+  for (pid_t pid : running_) {
+    signaled_.insert(pid);
+    ::kill(pid, SIGTERM);
+  }
   if (wait_all(grace)) return;
   for (pid_t pid : running_) {
     spdlog::warn("process {} did not stop within {} ms; killing it", pid, grace.count());

@@ -11,6 +11,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstring>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -107,6 +108,28 @@ std::string describe_exits(const std::vector<std::optional<ProcessGroup::Exit>>&
     }
   }
   return text;
+}
+
+/// LOGS/exits.jsonl: how every process of the run ended, one JSON object a line (docs/runtime.md,
+/// "Processes"): {"process", "pid", "exit_code"} or {"process", "pid", "signal", "by"} with by
+/// "script" (run --kill-processes), "launcher" (ended by the launcher: an interrupt, or a
+/// process that outlived the run) or "itself" (a crash: nobody here sent that signal).
+void write_exits(const std::string& path, const std::vector<ProcessGroup::Exit>& exits,
+                 const std::set<pid_t>& scripted) {
+  std::ofstream out(path);
+  for (const ProcessGroup::Exit& e : exits) {
+    out << "{\"process\": \"" << e.label << "\", \"pid\": " << e.pid;
+    if (!e.signaled) {
+      out << ", \"exit_code\": " << e.code << "}\n";
+      continue;
+    }
+    const char* by = scripted.count(e.pid) ? "script" : e.signaled_by_us ? "launcher" : "itself";
+    out << ", \"signal\": " << e.code - 128 << ", \"by\": \"" << by << "\"}\n";
+    if (std::string(by) == "itself") {
+      spdlog::error("{} (pid {}) ended by signal {} that nobody sent it (a crash)", e.label, e.pid,
+                    e.code - 128);
+    }
+  }
 }
 
 /// Waits up to kSuperviseTick for the world to say something (or a signal).
@@ -243,6 +266,7 @@ int supervise(const RunPlan& plan) {
     if (!children.wait_all(kAgentsLeaveGrace)) children.terminate_all(kTerminateGrace);
     if (g_interrupts > 0) code = code == 0 ? 1 : code;
     spawned = children.spawned_pids();
+    write_exits(plan.logs + "/exits.jsonl", children.exits(), killed);
   }
   const std::vector<std::string> removed = janitor.clean(spawned);
   if (!removed.empty()) {

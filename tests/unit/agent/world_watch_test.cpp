@@ -95,6 +95,29 @@ TEST(WorldWatch, LeaseDropForLongerThanTheTimeoutIsLostForGood) {
   EXPECT_EQ(watch.verdict(t0 + seconds(31)), Verdict::kLostForGood);
 }
 
+TEST(WorldWatch, ASilentWorldIsCutOffWhileItsWritersStayMatched) {
+  // Participants have no lease: in a partition the world's writers stay matched, and only its
+  // spec writer's liveliness lapses. The agent serves on, takes the world back when it is heard
+  // again, and gives up after the timeout.
+  WorldWatch watch(kTimeout);
+  const Clock::time_point t0{};
+  watch.matched(1, t0);
+  watch.world_silent(t0 + seconds(3));
+  EXPECT_TRUE(watch.cut_off());
+  EXPECT_EQ(watch.verdict(t0 + seconds(30)), Verdict::kServe);
+  watch.world_heard();
+  EXPECT_FALSE(watch.cut_off());
+  EXPECT_EQ(watch.verdict(t0 + seconds(100)), Verdict::kServe);
+
+  watch.world_silent(t0 + seconds(100));
+  watch.world_silent(t0 + seconds(120));  // still the same silence: counted from its start
+  EXPECT_EQ(watch.verdict(t0 + seconds(100) + seconds(29)), Verdict::kServe);
+  EXPECT_EQ(watch.verdict(t0 + seconds(100) + seconds(31)), Verdict::kLostForGood);
+  watch.said_goodbye();  // the end of the run after all: gone, not lost
+  EXPECT_FALSE(watch.cut_off());
+  EXPECT_EQ(watch.verdict(t0 + seconds(200)), Verdict::kLeft);
+}
+
 TEST(WorldWatch, ResetForgetsTheWorldBefore) {
   WorldWatch watch(kTimeout);
   const Clock::time_point t0{};

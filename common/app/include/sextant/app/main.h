@@ -25,4 +25,12 @@ int run(CLI::App& cli, int argc, char** argv, const std::function<int()>& body);
 /// Sets the returned flag on SIGINT and SIGTERM (installed once per process).
 const std::atomic<bool>& stop_on_signals();
 
+/// The process's work is done and its outputs are complete (a world's summary.json written, an
+/// agent's run over); what is left is leaving the DDS domain. From now on a fatal signal (an
+/// assertion inside the middleware while it leaves, docs/reliability.md) ends the process
+/// with `exit_code`, the code the run earned, and one line on stderr that names the signal
+/// ("ended by <signal> after its outputs were complete"), instead of by the signal. Not under
+/// AddressSanitizer, whose own report is worth more.
+void outputs_complete(int exit_code);
+
 }  // namespace sextant::app

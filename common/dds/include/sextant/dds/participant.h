@@ -78,11 +78,6 @@ struct ParticipantOptions {
   /// discovery_server_port(domain).
   Discovery discovery = Discovery::kSimple;
   std::string discovery_address;
-  /// > 0: the participant's lease (seconds; the profile's, 3 s, otherwise): how long the others
-  /// wait for its announcements before they drop it. A large run starting on few cores needs
-  /// longer (`sextant run` sets it from the number of agents); an agent's own 1 s liveliness
-  /// on its status writer still tells the world of a crash.
-  double lease_s = 0.0;
   /// The command, status and spec topics (topics.h): shared by all agents, or one per agent
   /// (`sextant run` picks that for many agents: docs/runtime.md, "Topics"). Every process of
   /// a run must be given the same.

@@ -34,6 +34,7 @@ class ProcessGroup {
     std::string label;
     int code = 0;    // exit code, or 128 + signal
     bool signaled = false;
+    bool signaled_by_us = false;  // this group sent it a signal (signal(), terminate_all())
   };
 
   ProcessGroup() = default;
@@ -52,12 +53,14 @@ class ProcessGroup {
   int run(const std::string& label, const std::vector<std::string>& argv);
   /// Children that ended since the last call (non-blocking).
   std::vector<Exit> reap();
+  /// Every child that ended so far, in the order reaped.
+  const std::vector<Exit>& exits() const { return exits_; }
   bool running(pid_t pid) const { return running_.count(pid) != 0; }
   std::vector<pid_t> running_pids() const { return {running_.begin(), running_.end()}; }
   /// Every child ever started, running or not.
   std::vector<pid_t> spawned_pids() const;
   /// Sends `signal` to one running child.
-  void signal(pid_t pid, int signal) const;
+  void signal(pid_t pid, int signal);
   /// Waits until every child ended or `grace` passed; returns true if none is left.
   bool wait_all(std::chrono::milliseconds grace);
   /// SIGTERM to every child, `grace` to leave, then SIGKILL; reaps all.
@@ -65,7 +68,9 @@ class ProcessGroup {
 
  private:
   std::set<pid_t> running_;
+  std::set<pid_t> signaled_;  // children this group sent a signal to
   std::vector<std::pair<pid_t, std::string>> labels_;
+  std::vector<Exit> exits_;
 };
 
 /// Whether this process may start children with SCHED_RR at `priority` (root, CAP_SYS_NICE
