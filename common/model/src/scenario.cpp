@@ -35,4 +35,6 @@ FaultKind fault_kind(const Fault& fault) {
 
 long Scenario::steps() const { return std::lround(duration / dt); }
 
+double Scenario::realtime_rate_hz() const { return runtime.rate_hz > 0.0 ? runtime.rate_hz : 1.0 / dt; }
+
 }  // namespace sextant

@@ -3,8 +3,11 @@
 // and resends; and realtime, on a clock with each agent's newest command held (CommandHold).
 #include "sextant/world/world_node.h"
 
+#include "sextant/world/rate_watch.h"
+
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <thread>
 
 namespace sextant::world {
@@ -128,11 +131,14 @@ int WorldNode::run_lockstep(const std::atomic<bool>& stop) {
 }
 
 int WorldNode::run_realtime(const std::atomic<bool>& stop) {
+  const double rate_hz = scenario_.realtime_rate_hz();
   const auto period = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(1.0 / scenario_.runtime.rate_hz));
+      std::chrono::duration<double>(1.0 / rate_hz));
+  announce_clock();
   flush_events();
   const auto t0 = Clock::now();
   std::optional<Clock::time_point> next;
+  RateWatch rate(rate_hz);
   // The clock: one round per tick, each agent's newest command held (CommandHold).
   FunctionSource clock([&](const Round& round, std::vector<Twist>& commands) {
     if (stop) return false;
@@ -140,6 +146,16 @@ int WorldNode::run_realtime(const std::atomic<bool>& stop) {
     *next += period;
     std::this_thread::sleep_until(*next);
     const auto now = Clock::now();
+    if (const std::optional<double> held = rate.tick(now)) {
+      // A window of a second below the rate: said at once (from the first second of the run),
+      // not discovered in the summary (docs/runtime.md, "The realtime clock").
+      spdlog::warn("world: the clock holds {:.1f} Hz of the {:.1f} Hz asked with {} agents: "
+                   "this machine cannot keep the rate (simulated time runs at {:.3g}x wall time)",
+                   *held, rate_hz, scenario_.agents(), *held * scenario_.dt);
+      std::lock_guard<std::mutex> lock(mutex_);
+      queue_event({{"event", "rate_not_held"}, {"measured_hz", *held}, {"rate_hz", rate_hz},
+                   {"agents", scenario_.agents()}});
+    }
     std::lock_guard<std::mutex> lock(mutex_);
     if (now - *next > period) {  // fell behind by more than a tick: do not burst to catch up
       ++stats_.overruns;
@@ -151,11 +167,24 @@ int WorldNode::run_realtime(const std::atomic<bool>& stop) {
   run_loop(loop_, clock);
   stats_.wall_s = seconds_since(t0);
   if (stats_.overruns > 0) {
-    recorder_.event({{"event", "overruns"}, {"count", stats_.overruns},
-                     {"rate_hz", scenario_.runtime.rate_hz}},
+    recorder_.event({{"event", "overruns"}, {"count", stats_.overruns}, {"rate_hz", rate_hz}},
                     loop_.world().time());
   }
   return finish(stop && loop_.steps_done() < loop_.steps());
+}
+
+void WorldNode::announce_clock() {
+  const double rate_hz = scenario_.realtime_rate_hz();
+  const double factor = scenario_.realtime_factor();
+  if (std::abs(factor - 1.0) <= 1e-9) return;
+  // runtime.rate_hz given and not 1 / dt: every tick still advances dt, so simulated time runs
+  // at rate_hz * dt of the wall clock.
+  spdlog::warn("world: runtime.rate_hz {} with dt {}: simulated time runs at {:.4g}x wall time "
+               "({} s of the scenario take {:.4g} s; leave rate_hz out to keep the wall clock)",
+               rate_hz, scenario_.dt, factor, scenario_.duration, scenario_.duration / factor);
+  recorder_.event({{"event", "clock"}, {"rate_hz", rate_hz}, {"dt", scenario_.dt},
+                   {"realtime_factor", factor}},
+                  0.0);
 }
 
 }  // namespace sextant::world

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "sextant/app/log.h"
+#include "sextant/app/main.h"
 #include "sextant/app/process.h"
 #include "sextant/base/error.h"
 #include "sextant/launcher/control_channel.h"
@@ -61,6 +62,7 @@ WorldNode::WorldNode(const Scenario& scenario, const WorldOptions& options,
                record_commands(round, commands);
              }}) {
   started_ = Clock::now();
+  sensed_.resize(static_cast<size_t>(scenario.agents()));
   if (options.record_commands) {
     commands_csv_.open(options.out_dir + "/commands.csv");
     commands_csv_ << "step,stage,agent,v_B,w_B\n" << std::setprecision(17);
@@ -263,12 +265,20 @@ void WorldNode::publish_sensing(const Round& round) {
   const WorldModel& world = *round.world;
   const bool global = scenario_.law == Law::kGlobal;
   static const Eigen::MatrixXd kNoCompass;
-  for (int i = 0; i < scenario_.agents(); ++i) {
-    // Exactly the doubles WorldModel::sense produces; the compass only for law (8).
-    transport_->prepare_sensing(i, round.step, round.stage, world.time(), world.sense(i),
+  const int n = scenario_.agents();
+  for (int i = 0; i < n; ++i) {
+    // Exactly the doubles WorldModel::sense produces, into the same buffers every round; the
+    // compass only for law (8).
+    world.sense(i, sensed_[i], sense_workspace_);
+    transport_->prepare_sensing(i, round.step, round.stage, world.time(), sensed_[i],
                                 global ? world.compass(i) : kNoCompass);
   }
-  for (int i = 0; i < scenario_.agents(); ++i) {
+  // The writes start at a different agent every round: an agent written late in one round is
+  // written early in the next, so that realtime's late commands do not fall on the agents of
+  // the high ids (docs/runtime.md, "The realtime clock"). The doubles do not depend on it.
+  const int first = static_cast<int>(round.step % n);
+  for (int k = 0; k < n; ++k) {
+    const int i = (first + k) % n;
     if (!expected_[i]) continue;  // killed, or its sample dropped by a scripted fault
     if (!transport_->send_sensing(i)) {
       spdlog::warn("world: sensing of agent {} at step {} not written", i, round.step);
@@ -358,9 +368,19 @@ int WorldNode::finish(bool interrupted) {
   extra["discovery"] = options_.discovery;
   extra["topics"] = options_.topics;
   extra["scheduling"] = {{"world", app::process_scheduling()}, {"agents", agent_scheduling}};
-  if (scenario_.runtime.mode == Mode::kRealtime) extra["rate_hz"] = scenario_.runtime.rate_hz;
+  if (scenario_.runtime.mode == Mode::kRealtime) {
+    // The clock as asked (rate_hz, and rate_hz * dt: 1 keeps the wall clock) and as held.
+    extra["rate_hz"] = scenario_.realtime_rate_hz();
+    extra["realtime_factor"] = scenario_.realtime_factor();
+    if (stats_.wall_s > 0.0 && steps > 0) {
+      extra["achieved_rate_hz"] = static_cast<double>(steps) / stats_.wall_s;
+      extra["achieved_realtime_factor"] = steps * scenario_.dt / stats_.wall_s;
+    }
+  }
   if (!result.faults.is_null()) extra["faults"] = result.faults;
   recorder_.finish(result.final_state, steps, extra);
+  // The record is complete: what follows is leaving the domain (DdsWorldTransport).
+  app::outputs_complete(failed ? 1 : 0);
   return failed ? 1 : 0;
 }
 

@@ -305,7 +305,7 @@ void expect_same_scenario(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(a.noise.orientation_std_rad, b.noise.orientation_std_rad);
   EXPECT_EQ(a.noise.seed, b.noise.seed);
   EXPECT_EQ(a.runtime.mode, b.runtime.mode);
-  EXPECT_EQ(a.runtime.rate_hz, b.runtime.rate_hz);
+  EXPECT_EQ(a.realtime_rate_hz(), b.realtime_rate_hz());  // the rate the clock keeps
   EXPECT_EQ(a.runtime.domain, b.runtime.domain);
   EXPECT_EQ(a.runtime.step_timeout_s, b.runtime.step_timeout_s);
   EXPECT_EQ(a.runtime.max_command_age_s, b.runtime.max_command_age_s);
@@ -368,7 +368,7 @@ TEST(Unit, ScenarioDocumentedDefaultsAreTheParsersDefaults) {
   for (const std::string field :
        {"control.law", "control.gain", "initial.positions", "integration.dt",
         "integration.duration", "integration.method", "noise.bearing_std_deg",
-        "noise.orientation_std_deg", "noise.seed", "runtime.mode", "runtime.rate_hz",
+        "noise.orientation_std_deg", "noise.seed", "runtime.mode",
         "runtime.domain", "runtime.step_timeout_s", "runtime.max_command_age_s",
         "convergence.tolerance"}) {
     SCOPED_TRACE(field);
@@ -378,6 +378,14 @@ TEST(Unit, ScenarioDocumentedDefaultsAreTheParsersDefaults) {
                              field.substr(dot + 1) + ": " + table[field] + "}\n";
     expect_same_scenario(parsed(text), bare);
   }
+  // runtime.rate_hz is 1 / dt unless given: the realtime clock keeps the wall clock, and
+  // writing 1 / dt out gives the same clock.
+  EXPECT_EQ(table["runtime.rate_hz"], "1 / integration.dt");
+  EXPECT_EQ(bare.realtime_rate_hz(), 1.0 / bare.dt);
+  EXPECT_EQ(bare.realtime_factor(), 1.0);
+  expect_same_scenario(parsed(std::string(kBare) + "runtime: {rate_hz: " +
+                              std::to_string(1.0 / bare.dt) + "}\n"),
+                       bare);
   // The orientations' documented default is the identity; written out, it is the same.
   EXPECT_EQ(table["initial.orientations"], "identity");
   expect_same_scenario(

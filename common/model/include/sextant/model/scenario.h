@@ -36,7 +36,9 @@ inline constexpr std::array<Integrator, 2> kIntegrators = {Integrator::kHold, In
 
 struct RuntimeOptions {
   Mode mode = Mode::kLockstep;
-  double rate_hz = 100.0;          // realtime: world integration and control rate
+  /// Realtime: ticks of the world's clock per wall second, one dt each; 0 (the default) is
+  /// 1 / dt, so that simulated time keeps the wall clock (Scenario::realtime_rate_hz).
+  double rate_hz = 0.0;
   int domain = 0;                  // DDS domain id; overridden by CLI or SEXTANT_DOMAIN
   double step_timeout_s = 5.0;     // lockstep: wait for every command at most this long
   double max_command_age_s = 0.1;  // realtime: older commands are not applied
@@ -114,6 +116,11 @@ struct Scenario {
   std::vector<Fault> faults;
 
   long steps() const;
+  /// The realtime clock's rate: runtime.rate_hz, or 1 / dt when it is not given.
+  double realtime_rate_hz() const;
+  /// Simulated seconds per wall second of a realtime run at realtime_rate_hz(): 1 when the
+  /// clock keeps the wall clock, rate_hz * dt otherwise.
+  double realtime_factor() const { return realtime_rate_hz() * dt; }
   int agents() const { return formation.graph.agents(); }
   int dimension() const { return formation.dimension; }
 };

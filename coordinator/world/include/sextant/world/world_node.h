@@ -9,7 +9,8 @@
 //   thread that receives a round's last command (the middleware's) completes it and opens the
 //   next one; the main thread steps in only for deadlines, resends, agents lost or back, stop.
 //   The same StepLoop as `sim` on the same doubles: bit-equal outputs.
-// realtime: ticks on the wall clock at runtime.rate_hz, one dt per tick, the newest commands
+// realtime: ticks on the wall clock at Scenario::realtime_rate_hz() (1 / dt unless
+//   runtime.rate_hz says otherwise), one dt per tick, the newest commands
 //   held (CommandHold: zero-order hold, ageing out after runtime.max_command_age_s).
 //
 // Parts: Roster (the agents' life cycle), LatestCommands (each agent's newest answer),
@@ -85,6 +86,9 @@ class WorldNode : private WorldEvents {
   bool wait_until_ready(const std::atomic<bool>& stop);
   int run_lockstep(const std::atomic<bool>& stop);
   int run_realtime(const std::atomic<bool>& stop);
+  /// Realtime: says at the start (log and events.jsonl) when the clock does not keep the wall
+  /// clock (runtime.rate_hz * dt != 1).
+  void announce_clock();
   /// Applies the claimed lockstep round and, through the loop's observers, opens the next.
   /// Run by whichever thread claimed the round.
   void drive();
@@ -127,6 +131,8 @@ class WorldNode : private WorldEvents {
   std::mutex drive_mutex_;
   StepLoop loop_;
   std::vector<Twist> commands_;  // the round being applied, reused
+  std::vector<std::vector<NeighbourMeasurement>> sensed_;  // per agent, reused every round
+  SenseWorkspace sense_workspace_;
   const std::atomic<bool>* stop_ = nullptr;
   Clock::time_point started_;
   Clock::time_point last_telemetry_;
