@@ -16,7 +16,7 @@ void LockstepRound::open(long step, int stage, const std::vector<char>& expected
   started_ = published_ = answered_ = now;
   deadline_ = now + std::chrono::duration_cast<Clock::duration>(
                         std::chrono::duration<double>(step_timeout_s_));
-  resend_ = now + kResendPeriod;
+  resend_ = now + resend_period();
 }
 
 bool LockstepRound::complete(const Roster& roster, const LatestCommands& latest) const {
@@ -41,6 +41,10 @@ bool LockstepRound::claim(const Roster& roster, const LatestCommands& latest, bo
   if (!open_ || (!force && !complete(roster, latest))) return false;
   open_ = false;
   answered_ = now;
+  if (!force) {
+    const Clock::duration took = answered_ - started_;
+    typical_ = typical_.count() == 0 ? took : typical_ - typical_ / 8 + took / 8;
+  }
   return true;
 }
 

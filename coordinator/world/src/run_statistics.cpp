@@ -1,6 +1,5 @@
 #include "sextant/world/run_statistics.h"
 
-#include <algorithm>
 #include <cmath>
 
 namespace sextant::world {
@@ -12,15 +11,6 @@ double seconds(Clock::duration d) { return std::chrono::duration<double>(d).coun
 double per_item_us(double total_s, double count) { return count > 0 ? 1e6 * total_s / count : 0.0; }
 
 double fraction(double part, double whole) { return whole > 0 ? part / whole : 0.0; }
-
-/// The q-quantile (nearest rank) of `values` in microseconds, 0 when there are none.
-double quantile_us(std::vector<float> values, double q) {
-  if (values.empty()) return 0.0;
-  const auto k = static_cast<std::ptrdiff_t>(std::ceil(q * static_cast<double>(values.size()))) - 1;
-  const auto at = values.begin() + std::clamp<std::ptrdiff_t>(k, 0, values.size() - 1);
-  std::nth_element(values.begin(), at, values.end());
-  return 1e6 * static_cast<double>(*at);
-}
 
 }  // namespace
 
@@ -51,7 +41,7 @@ void RunStatistics::command_received(int agent, double compute_time_s) {
 void RunStatistics::exchange(Clock::time_point started, Clock::time_point published,
                              Clock::time_point answered) {
   exchange_s_ += seconds(answered - started);
-  exchange_times_s_.push_back(static_cast<float>(seconds(answered - started)));
+  exchange_times_s_.add(seconds(answered - started));
   publish_s_ += seconds(published - started);
   ++exchanges_;
 }
@@ -100,8 +90,8 @@ nlohmann::json RunStatistics::summary_fields(long steps) const {
       {"exchange_us", per_item_us(exchange_s_, static_cast<double>(exchanges_))},
       // Median and 90th percentile of the exchanges: the steady step, without the slower first
       // rounds that weigh in the means of a short run.
-      {"exchange_p50_us", quantile_us(exchange_times_s_, 0.5)},
-      {"exchange_p90_us", quantile_us(exchange_times_s_, 0.9)},
+      {"exchange_p50_us", 1e6 * exchange_times_s_.quantile(0.5)},
+      {"exchange_p90_us", 1e6 * exchange_times_s_.quantile(0.9)},
       {"publish_us", per_item_us(publish_s_, static_cast<double>(exchanges_))},
       {"late_commands", total.late},
       {"stale_commands", total.stale},

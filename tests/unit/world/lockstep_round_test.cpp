@@ -145,6 +145,37 @@ TEST(LockstepRound, SilentAgentsAreSentAgainEveryResendPeriod) {
   EXPECT_TRUE(round.resend_due(t1 + LockstepRound::kResendPeriod));
 }
 
+TEST(LockstepRound, SlowRoundsAreNotTakenForLostSamples) {
+  // Rounds that take 25 ms (256 agents on two cores) complete by their answers: the resend
+  // period grows to kResendRounds of them, so that busy agents are not sent their sample again
+  // at 10 ms; a fast round afterwards brings it down again, never below kResendPeriod.
+  Roster roster = ready_roster(1);
+  LatestCommands latest(1);
+  LockstepRound round(1, 5.0);
+  auto t = Clock::now();
+  for (long step = 0; step < 40; ++step) {
+    round.open(step, 0, {1}, t);
+    t += milliseconds(25);
+    latest.offer(0, step, 0, twist(1.0), t);
+    ASSERT_TRUE(round.claim(roster, latest, false, t));
+  }
+  EXPECT_NEAR(std::chrono::duration<double>(round.resend_period()).count(),
+              LockstepRound::kResendRounds * 0.025, 0.002);
+  round.open(40, 0, {1}, t);
+  EXPECT_FALSE(round.resend_due(t + milliseconds(60)));
+  EXPECT_TRUE(round.resend_due(t + milliseconds(80)));
+  // A round ended by its deadline (force) says nothing of how long answers take.
+  ASSERT_TRUE(round.claim(roster, latest, true, t + std::chrono::seconds(5)));
+  EXPECT_LT(round.resend_period(), milliseconds(80));
+  for (long step = 41; step < 200; ++step) {
+    round.open(step, 0, {1}, t);
+    t += milliseconds(1);
+    latest.offer(0, step, 0, twist(1.0), t);
+    ASSERT_TRUE(round.claim(roster, latest, false, t));
+  }
+  EXPECT_EQ(round.resend_period(), LockstepRound::kResendPeriod);
+}
+
 TEST(LockstepRound, TheExchangeTimesGoIntoTheStatistics) {
   Roster roster = ready_roster(1);
   LatestCommands latest(1);
@@ -160,7 +191,8 @@ TEST(LockstepRound, TheExchangeTimesGoIntoTheStatistics) {
   const nlohmann::json fields = stats.summary_fields(1);
   EXPECT_NEAR(fields["exchange_us"].get<double>(), 400.0, 1e-6);
   EXPECT_NEAR(fields["publish_us"].get<double>(), 100.0, 1e-6);
-  EXPECT_NEAR(fields["exchange_p50_us"].get<double>(), 400.0, 1e-3);
+  // Quantiles within half a bucket (0.25 %) of the value (LogHistogram).
+  EXPECT_NEAR(fields["exchange_p50_us"].get<double>(), 400.0, 400.0 * 0.0025);
 }
 
 TEST(RunStatistics, ExchangeQuantilesLeaveOutTheSlowFirstRounds) {
@@ -173,8 +205,8 @@ TEST(RunStatistics, ExchangeQuantilesLeaveOutTheSlowFirstRounds) {
   for (int k = 1; k <= 7; ++k) stats.exchange(t0, t0, t0 + us(100 * k));
   const nlohmann::json fields = stats.summary_fields(10);
   EXPECT_NEAR(fields["exchange_us"].get<double>(), (15000.0 + 2800.0) / 10, 1e-3);
-  EXPECT_NEAR(fields["exchange_p50_us"].get<double>(), 500.0, 1e-2);
-  EXPECT_NEAR(fields["exchange_p90_us"].get<double>(), 5000.0, 1e-1);
+  EXPECT_NEAR(fields["exchange_p50_us"].get<double>(), 500.0, 500.0 * 0.0025);
+  EXPECT_NEAR(fields["exchange_p90_us"].get<double>(), 5000.0, 5000.0 * 0.0025);
   EXPECT_EQ(RunStatistics(1).summary_fields(0)["exchange_p50_us"].get<double>(), 0.0);
 }
 

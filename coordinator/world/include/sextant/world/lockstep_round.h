@@ -3,8 +3,10 @@
 // answer can get through (no scripted kill or drop keeps it away: `expected`), and the round
 // is complete once every expected agent the roster waits for has answered. Sensing and command
 // are best effort (docs/runtime.md), so the sensing of silent agents is written again every
-// kResendPeriod; past the deadline (runtime.step_timeout_s) the round completes without them.
+// resend period (kResendPeriod, or kResendRounds typical exchanges when that is longer); past
+// the deadline (runtime.step_timeout_s) the round completes without them.
 
+#include <algorithm>
 #include <chrono>
 #include <nlohmann/json.hpp>
 #include <vector>
@@ -17,8 +19,12 @@ namespace sextant::world {
 
 class LockstepRound {
  public:
-  /// How long a round waits before the sensing of its silent agents goes out again.
+  /// How long a round waits at least before the sensing of its silent agents goes out again.
   static constexpr std::chrono::milliseconds kResendPeriod{10};
+  /// ... and at least this many typical exchanges: a round of 256 agents takes about 25 ms on
+  /// two cores, and its agents are not silent at 10 ms but busy; sending them their sample
+  /// again would make each answer twice (docs/performance.md, "Scale").
+  static constexpr int kResendRounds = 3;
 
   LockstepRound(int agents, double step_timeout_s);
 
@@ -44,7 +50,12 @@ class LockstepRound {
   void close() { open_ = false; }
   bool past_deadline(Clock::time_point now) const { return now >= deadline_; }
   bool resend_due(Clock::time_point now) const { return now >= resend_; }
-  void resent(Clock::time_point now) { resend_ = now + kResendPeriod; }
+  void resent(Clock::time_point now) { resend_ = now + resend_period(); }
+  /// The current resend period: kResendPeriod or kResendRounds times the typical exchange (an
+  /// exponential mean, weight 1/8, over the rounds completed by their answers).
+  Clock::duration resend_period() const {
+    return std::max<Clock::duration>(kResendPeriod, kResendRounds * typical_);
+  }
   /// When the open round next needs attention: its resend or its deadline.
   Clock::time_point next_wake() const { return std::min(resend_, deadline_); }
 
@@ -64,6 +75,7 @@ class LockstepRound {
   int stage_ = 0;
   bool open_ = false;
   Clock::time_point started_, published_, answered_, deadline_, resend_;
+  Clock::duration typical_{0};
 };
 
 }  // namespace sextant::world

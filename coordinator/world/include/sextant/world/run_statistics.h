@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sextant/world/latest_commands.h"
+#include "sextant/world/log_histogram.h"
 #include "sextant/world/roster.h"
 
 namespace sextant::world {
@@ -68,7 +69,7 @@ class RunStatistics {
   double agent_compute_s_ = 0.0;
   double exchange_s_ = 0.0;
   double publish_s_ = 0.0;
-  std::vector<float> exchange_times_s_;  // every exchange (4 bytes a step), for the quantiles
+  LogHistogram exchange_times_s_;  // every exchange, for the quantiles, in fixed memory
   long exchanges_ = 0;
 };
 
