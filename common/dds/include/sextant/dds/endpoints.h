@@ -88,7 +88,19 @@ class TopicReader : private eprosima::fastdds::dds::DataReaderListener {
 
  private:
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
-    Msg sample;
+    // One sample object per receive thread, reused: its sequences keep their storage, so that
+    // taking a sample allocates nothing once they have grown. A listener reached again from
+    // inside its own callback on the same thread (a write delivered within the process) takes
+    // into a sample of its own instead.
+    thread_local Msg reused;
+    thread_local int depth = 0;
+    struct Depth {
+      explicit Depth(int& d) : d_(++d) {}
+      ~Depth() { --d_; }
+      int& d_;
+    } inside(depth);
+    Msg nested;
+    Msg& sample = depth == 1 ? reused : nested;
     eprosima::fastdds::dds::SampleInfo info;
     while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
       if (info.valid_data && on_sample_) on_sample_(sample, info);
