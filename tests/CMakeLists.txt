@@ -17,7 +17,7 @@ foreach(concept IN LISTS SEXTANT_TEST_FOLDERS)
     set(libs sextant::dds)
   elseif(concept STREQUAL "agent")
     set(src_dir ${PROJECT_SOURCE_DIR}/agent/src)
-    set(libs sextant::agent)
+    set(libs sextant::agent sextant::dds spdlog::spdlog)
   else()
     set(src_dir ${PROJECT_SOURCE_DIR}/common/${concept}/src)
     set(libs sextant::core sextant::app)
@@ -29,6 +29,17 @@ foreach(concept IN LISTS SEXTANT_TEST_FOLDERS)
     target_include_directories(${name} PRIVATE ${src_dir})
   endforeach()
 endforeach()
+
+# The agent SDK's public headers include no DDS header (a law program compiles against Sextant
+# alone): the compiler lists what they read with the include directories users get.
+if(SEXTANT_BUILD_DDS AND TARGET sextant::agent)
+  find_package(Python3 COMPONENTS Interpreter REQUIRED)
+  add_test(NAME agent.sdk_headers
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/unit/agent/sdk_headers_test.py
+      --compiler ${CMAKE_CXX_COMPILER}
+      "--include-dirs=$<TARGET_PROPERTY:sextant_agent,INTERFACE_INCLUDE_DIRECTORIES>")
+  set_tests_properties(agent.sdk_headers PROPERTIES LABELS unit)
+endif()
 
 # Tests that run the `sextant` binary (bad input, outputs contract, gallery).
 file(GLOB SEXTANT_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cpp)
@@ -126,7 +137,8 @@ if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
     endif()
   endforeach()
   sextant_test(dds_samples_test SOURCES integration/dds_samples_test.cpp
-    LIBS sextant::agent LABELS dds)
+    LIBS sextant::agent sextant::dds LABELS dds)
+  target_include_directories(dds_samples_test PRIVATE ${PROJECT_SOURCE_DIR}/agent/src)
 
   # `run --agent-program` with programs that cannot serve: a bad path (exit 2), one that exits
   # at once, one that never becomes ready (exit 1, naming them). Domain 63.

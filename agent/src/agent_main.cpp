@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "agent_node.h"
 #include "sextant/app/main.h"
 #include "sextant/dds/options.h"
 

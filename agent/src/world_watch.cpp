@@ -1,4 +1,4 @@
-#include "sextant/agent/world_watch.h"
+#include "world_watch.h"
 
 namespace sextant::agent {
 

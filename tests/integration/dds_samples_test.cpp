@@ -16,7 +16,7 @@
 #include <sextant/msg/sensingPubSubTypes.h>
 #include <sextant/msg/statusPubSubTypes.h>
 
-#include "sextant/agent/agent_node.h"
+#include "agent_node.h"
 #include "sextant/app/process.h"
 #include "sextant/base/error.h"
 #include "sextant/dds/convert.h"

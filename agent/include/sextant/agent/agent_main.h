@@ -2,12 +2,12 @@
 // The whole of an agent program: `int main(int argc, char** argv) { return
 // sextant::agent::agent_main(argc, argv, my_factory); }` gives a program with the command line
 // and the DDS contract of sextant-agent (docs/extending.md), which `sextant run
-// --agent-program PATH` starts once per agent.
+// --agent-program PATH` starts once per agent. Neither this header nor controller.h includes a
+// DDS header: a law program compiles against Sextant alone (the DDS node is internal).
 
 #include <functional>
 #include <string>
 
-#include "sextant/agent/agent_node.h"
 #include "sextant/agent/controller.h"
 
 namespace CLI {

@@ -28,6 +28,10 @@ class Controller {
 /// The spec says the agent's law, gains and the target bearing g*_ij to each neighbour.
 using ControllerFactory = std::function<std::unique_ptr<Controller>(const AgentSpec& spec)>;
 
+/// Offered every valid sensing round before the controller; false: the round is ignored, as if
+/// lost in transport (agent_main.h ProgramOptions::sensing_filter).
+using SensingFilter = std::function<bool(const SensingRound& round)>;
+
 /// Zhao & Zelazo's laws as Sextant ships them: (19) for the frameless law, (8) with a compass
 /// for the global one (AgentController, the same function `sim` calls).
 std::unique_ptr<Controller> paper_controller(const AgentSpec& spec);
