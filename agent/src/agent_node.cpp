@@ -13,6 +13,7 @@
 #include "sextant/dds/endpoints.h"
 #include "sextant/dds/qos.h"
 #include "sextant/dds/security.h"
+#include "sextant/dds/sender.h"
 #include "sextant/dds/topics.h"
 
 namespace sextant::agent {
@@ -23,13 +24,6 @@ using SpecReader = dds::TopicReader<msg::FormationSpec, msg::FormationSpecPubSub
 using SensingReader = dds::TopicReader<msg::Sensing, msg::SensingPubSubType>;
 using CommandWriter = dds::TopicWriter<msg::Command, msg::CommandPubSubType>;
 using StatusWriter = dds::TopicWriter<msg::AgentStatus, msg::AgentStatusPubSubType>;
-
-/// The participant of a writer: its GUID prefix, the first 12 bytes of its instance handle.
-ParticipantId participant_of(const eprosima::fastrtps::rtps::InstanceHandle_t& writer) {
-  ParticipantId id{};
-  for (size_t k = 0; k < id.size(); ++k) id[k] = writer.value[k];
-  return id;
-}
 
 dds::ParticipantOptions participant_options(const AgentOptions& options) {
   dds::ParticipantOptions p = options.participant;
@@ -88,9 +82,8 @@ struct DdsAgentTransport::Endpoints {
           info.status != Status::REMOVED_PARTICIPANT) {
         return;
       }
-      ParticipantId id{};
-      for (size_t k = 0; k < id.size(); ++k) id[k] = info.info.m_guid.guidPrefix.value[k];
-      logic_.on_participant_gone(id, info.status == Status::DROPPED_PARTICIPANT);
+      logic_.on_participant_gone(dds::participant_of(info.info.m_guid.guidPrefix),
+                                 info.status == Status::DROPPED_PARTICIPANT);
     }
 
    private:
@@ -144,7 +137,7 @@ void DdsAgentTransport::listen(AgentLogic& logic) {
           dds::SpecSample spec = dds::from_message(sample, e.agent);
           SpecReceived received{std::move(spec.spec), spec.agents, spec.run, spec.mode,
                                 spec.finished};
-          e.logic->on_spec(received, participant_of(info.publication_handle));
+          e.logic->on_spec(received, dds::participant_of(info.publication_handle));
         } catch (const InputError& error) {
           e.logic->on_rejected(error.what());
         }
@@ -153,9 +146,9 @@ void DdsAgentTransport::listen(AgentLogic& logic) {
         // The world's spec writer: its liveliness is the world's own (participants have no
         // lease, docs/reliability.md). Lapsed: cut off or dead; alive again: back.
         if (status.not_alive_count_change > 0) {
-          e.logic->on_spec_liveliness(participant_of(status.last_publication_handle), false);
+          e.logic->on_spec_liveliness(dds::participant_of(status.last_publication_handle), false);
         } else if (status.alive_count_change > 0) {
-          e.logic->on_spec_liveliness(participant_of(status.last_publication_handle), true);
+          e.logic->on_spec_liveliness(dds::participant_of(status.last_publication_handle), true);
         }
       });
 }
@@ -199,7 +192,7 @@ void DdsAgentTransport::open_control(Mode mode) {
       e.participant, dds::sensing_topic(e.agent),
       dds::reader_qos(dds::TopicKind::kSensing, mode),
       [&logic](const msg::Sensing& sample, const eprosima::fastdds::dds::SampleInfo& info) {
-        logic.on_sensing(DdsSensing(sample), participant_of(info.publication_handle));
+        logic.on_sensing(DdsSensing(sample), dds::participant_of(info.publication_handle));
       },
       nullptr, [&logic](int current) { logic.on_sensing_matched(current); });
 }

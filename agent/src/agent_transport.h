@@ -8,13 +8,14 @@
 #include <cstdint>
 #include <string>
 
+#include "sextant/base/sender.h"
 #include "sextant/model/world.h"
 
 namespace sextant::agent {
 
-/// A participant as the transport identifies it (DDS: the GUID prefix, the first 12 bytes of
-/// each of its writers' GUIDs): the world of a run is the participant that sent its spec.
-using ParticipantId = std::array<std::uint8_t, 12>;
+// A participant as the transport identifies it: sextant::ParticipantId (sextant/base/sender.h,
+// the GUID prefix of each of its writers). The world of a run is the participant that sent its
+// spec.
 
 enum class AgentState { kStarting, kReady, kStopping };
 

@@ -16,6 +16,7 @@
 #include "sextant/dds/endpoints.h"
 #include "sextant/dds/qos.h"
 #include "sextant/dds/security.h"
+#include "sextant/dds/sender.h"
 #include "sextant/dds/topics.h"
 
 namespace sextant::world {
@@ -27,12 +28,6 @@ using SensingWriter = dds::TopicWriter<msg::Sensing, msg::SensingPubSubType>;
 using TelemetryWriter = dds::TopicWriter<msg::Telemetry, msg::TelemetryPubSubType>;
 using CommandReader = dds::TopicReader<msg::Command, msg::CommandPubSubType>;
 using StatusReader = dds::TopicReader<msg::AgentStatus, msg::AgentStatusPubSubType>;
-
-WriterId writer_id(const eprosima::fastrtps::rtps::InstanceHandle_t& handle) {
-  WriterId id{};
-  for (size_t k = 0; k < id.size(); ++k) id[k] = handle.value[k];
-  return id;
-}
 
 AgentState state_of(msg::AgentState state) {
   switch (state) {
@@ -106,7 +101,7 @@ DdsWorldTransport::DdsWorldTransport(const Scenario& scenario,
           status.pid = s.pid();
           status.scheduling = s.scheduling();
           status.rejected = s.rejected();
-          events.on_status(status, writer_id(info.publication_handle));
+          events.on_status(status, dds::writer_of(info.publication_handle));
         },
         [&events](const eprosima::fastdds::dds::LivelinessChangedStatus& s) {
           // Lost: the writer's lease expired (alive -> not alive) or it left while alive.
@@ -114,7 +109,7 @@ DdsWorldTransport::DdsWorldTransport(const Scenario& scenario,
           // changes nothing.
           const bool lost = s.not_alive_count_change > 0 || s.alive_count_change < 0;
           const bool back = s.alive_count_change > 0;
-          events.on_liveliness(writer_id(s.last_publication_handle), lost, back);
+          events.on_liveliness(dds::writer_of(s.last_publication_handle), lost, back);
         }));
   }
   for (int k = 0; k < e.topics_per_kind(); ++k) {
@@ -135,7 +130,7 @@ DdsWorldTransport::DdsWorldTransport(const Scenario& scenario,
           command.step = static_cast<long>(c.step());
           command.stage = c.stage();
           command.compute_time_s = c.compute_time_s();
-          command.writer = writer_id(info.publication_handle);
+          command.writer = dds::writer_of(info.publication_handle);
           events.on_command(std::move(command));
         }));
   }

@@ -8,23 +8,14 @@
 #include <string>
 #include <vector>
 
+#include "sextant/base/sender.h"
 #include "sextant/model/world.h"
 
 namespace sextant::world {
 
-/// The writer of a sample as the transport identifies it (DDS: the writer's GUID, whose first
-/// kParticipantBytes are its participant's GUID prefix). An agent's process owns its status
-/// writer, so a restarted agent has a new one.
-using WriterId = std::array<std::uint8_t, 16>;
-constexpr size_t kParticipantBytes = 12;
-
-/// Whether two writers belong to one participant (the same GUID prefix).
-inline bool same_participant(const WriterId& a, const WriterId& b) {
-  for (size_t k = 0; k < kParticipantBytes; ++k) {
-    if (a[k] != b[k]) return false;
-  }
-  return true;
-}
+// The writer of a sample as the transport identifies it: sextant::WriterId
+// (sextant/base/sender.h). An agent's process owns its status writer, so a restarted agent has
+// a new one.
 
 /// An agent's answer to one round, with its shape already checked against the run's dimension.
 struct CommandSample {
