@@ -31,8 +31,8 @@ struct AgentLogicOptions {
   /// A world cut off (its liveliness lapsed: a partition, or dead) is waited for this long before the
   /// agent gives up (exit 1); a world that said goodbye is left at once (WorldWatch).
   double world_lost_timeout_s = 30.0;
-  /// The agent's liveliness is asserted this often (AgentNode: a quarter of its lease,
-  /// dds::kAgentLeaseSeconds).
+  /// The agent's liveliness is asserted this often (AgentNode: a quarter of its status
+  /// writer's lease, 1 s by deploy/profiles/topics.xml).
   double liveliness_period_s = 0.25;
 };
 

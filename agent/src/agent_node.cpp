@@ -63,7 +63,9 @@ class DdsSensing : public ReceivedSensing {
 
 AgentLogicOptions logic_options(const AgentOptions& options) {
   AgentLogicOptions logic = options;
-  logic.liveliness_period_s = dds::kAgentLeaseSeconds / 4.0;
+  // A quarter of the status writer's lease (its profile, deploy/profiles/topics.xml).
+  const auto lease = dds::writer_qos(dds::TopicKind::kStatus, Mode::kLockstep).liveliness().lease_duration;
+  logic.liveliness_period_s = (lease.seconds + lease.nanosec * 1e-9) / 4.0;
   return logic;
 }
 
