@@ -3,7 +3,6 @@
 #include <fastrtps/config.h>
 #include <fcntl.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
@@ -15,6 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sextant/app/child_process.h"
 #include "sextant/base/error.h"
 #include "sextant/dds/topics.h"
 
@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 namespace {
 
 struct ToolResult {
-  int status = -1;     // exit status; -1: did not run or died by a signal
+  int status = -1;     // exit code (127: could not run), or 128 + the signal that ended it
   std::string output;  // stdout and stderr together
 };
 
@@ -34,27 +34,20 @@ struct ToolResult {
 ToolResult openssl(const std::vector<std::string>& args) {
   int pipe_fds[2];
   if (::pipe2(pipe_fds, O_CLOEXEC) != 0) throw std::runtime_error("security: pipe() failed");
-  std::vector<char*> argv;
-  argv.push_back(const_cast<char*>("openssl"));
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  const pid_t pid = ::fork();
-  if (pid < 0) {
+  app::ChildSetup setup;
+  setup.program = fs::exists("/usr/bin/openssl") ? "/usr/bin/openssl" : "openssl";
+  setup.argv.push_back("openssl");
+  setup.argv.insert(setup.argv.end(), args.begin(), args.end());
+  setup.umask = 077;
+  setup.null_stdin = true;
+  setup.output_fd = pipe_fds[1];
+  pid_t pid = -1;
+  try {
+    pid = app::start_child(setup);
+  } catch (const std::runtime_error& e) {
     ::close(pipe_fds[0]);
     ::close(pipe_fds[1]);
-    throw std::runtime_error("security: fork() failed");
-  }
-  if (pid == 0) {
-    ::umask(077);
-    const int null_fd = ::open("/dev/null", O_RDONLY);
-    if (null_fd >= 0) ::dup2(null_fd, STDIN_FILENO);
-    ::dup2(pipe_fds[1], STDOUT_FILENO);
-    ::dup2(pipe_fds[1], STDERR_FILENO);
-    ::execv("/usr/bin/openssl", argv.data());
-    ::execvp("openssl", argv.data());
-    static const char message[] = "cannot execute openssl (not installed?)\n";
-    (void)!::write(STDERR_FILENO, message, sizeof message - 1);
-    ::_exit(127);
+    throw std::runtime_error(std::string("security: ") + e.what());
   }
   ::close(pipe_fds[1]);
   ToolResult result;
@@ -68,10 +61,7 @@ ToolResult openssl(const std::vector<std::string>& args) {
     }
   }
   ::close(pipe_fds[0]);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  result.status = app::wait_child(pid);
   return result;
 }
 

@@ -1,25 +1,16 @@
-#include <fcntl.h>
+#include "sextant/launcher/process_group.h"
+
 #include <sched.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
-#include <sys/file.h>
-#include <sys/prctl.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <cerrno>
-#include <cstdlib>
-#include <cstring>
-#include <filesystem>
-#include <regex>
-#include <stdexcept>
 #include <thread>
 
-#include "sextant/launcher/process_group.h"
+#include "sextant/app/child_process.h"
 
 namespace sextant::launcher {
-
-namespace fs = std::filesystem;
 
 namespace {
 
@@ -59,42 +50,21 @@ bool can_use_realtime_priority(int priority) {
 
 pid_t ProcessGroup::spawn(const std::string& label, const std::vector<std::string>& argv,
                           const std::string& log_file, Scheduling scheduling, int inherit_fd) {
-  std::vector<char*> args;
-  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  const pid_t parent = ::getpid();
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
-  if (pid == 0) {
-    // Child: only async-signal-safe calls until exec.
-    ::setpgid(0, 0);
-    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (::getppid() != parent) ::_exit(127);  // the launcher died before prctl took effect
-    sigset_t none;
-    sigemptyset(&none);
-    ::sigprocmask(SIG_SETMASK, &none, nullptr);
-    ::signal(SIGINT, SIG_DFL);
-    ::signal(SIGTERM, SIG_DFL);
-    if (inherit_fd >= 0) ::fcntl(inherit_fd, F_SETFD, 0);  // keep it across exec
-    if (!log_file.empty()) {
-      const int fd = ::open(log_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-      if (fd >= 0) {
-        ::dup2(fd, STDOUT_FILENO);
-        ::dup2(fd, STDERR_FILENO);
-      }
-    }
-    if (scheduling.policy == Scheduling::Policy::kRoundRobin && scheduling.priority > 0) {
-      sched_param realtime{};
-      realtime.sched_priority = scheduling.priority;
-      ::sched_setscheduler(0, SCHED_RR, &realtime);  // not permitted: stays SCHED_OTHER
-    } else if (scheduling.policy == Scheduling::Policy::kBatch) {
-      sched_param batch{};
-      ::sched_setscheduler(0, SCHED_BATCH, &batch);  // permitted to every user
-    }
-    ::execv(args[0], args.data());
-    ::_exit(127);
+  app::ChildSetup setup;
+  setup.program = argv.at(0);
+  setup.argv = argv;
+  setup.own_process_group = true;
+  setup.die_with_parent = true;
+  setup.default_signals = true;
+  setup.output_file = log_file;
+  setup.inherit_fd = inherit_fd;
+  if (scheduling.policy == Scheduling::Policy::kRoundRobin && scheduling.priority > 0) {
+    setup.sched_policy = SCHED_RR;  // not permitted: stays SCHED_OTHER
+    setup.sched_priority = scheduling.priority;
+  } else if (scheduling.policy == Scheduling::Policy::kBatch) {
+    setup.sched_policy = SCHED_BATCH;  // permitted to every user
   }
-  ::setpgid(pid, pid);  // also from the parent: no race with the child's own call
+  const pid_t pid = app::start_child(setup);
   running_.insert(pid);
   labels_.emplace_back(pid, label);
   return pid;
@@ -102,11 +72,9 @@ pid_t ProcessGroup::spawn(const std::string& label, const std::vector<std::strin
 
 int ProcessGroup::run(const std::string& label, const std::vector<std::string>& argv) {
   const pid_t pid = spawn(label, argv);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
+  const int code = app::wait_child(pid);
   running_.erase(pid);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return code;
 }
 
 std::vector<ProcessGroup::Exit> ProcessGroup::reap() {
@@ -120,11 +88,9 @@ std::vector<ProcessGroup::Exit> ProcessGroup::reap() {
       for (const auto& [p, l] : labels_) {
         if (p == *it) e.label = l;
       }
-      if (r == *it && WIFSIGNALED(status)) {
-        e.signaled = true;
-        e.code = 128 + WTERMSIG(status);
-      } else if (r == *it) {
-        e.code = WEXITSTATUS(status);
+      if (r == *it) {
+        e.signaled = WIFSIGNALED(status);
+        e.code = app::exit_code_of(status);
       }
       exits.push_back(e);
       it = running_.erase(it);

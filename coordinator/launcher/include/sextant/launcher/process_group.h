@@ -1,5 +1,5 @@
 #pragma once
-// Child processes started by fork/exec and ended by pid, never by name (`sextant run` and
+// Child processes (started by app::start_child) ended by pid, never by name (`sextant run` and
 // `sextant campaign`).
 
 #include <sys/types.h>
