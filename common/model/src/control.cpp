@@ -7,14 +7,36 @@ namespace sextant {
 
 const char* law_name(Law law) { return law == Law::kGlobal ? "global" : "frameless"; }
 
+namespace {
+
+/// Zhao & Zelazo (8): v_W = -k sum_j P(g_ij) g*_ij, into `v_W`, the one place the law is
+/// written. `bearing(k)` gives term k's g_ij in the common frame (a reference valid until the
+/// next call); the sum and each projected term use `workspace`.
+template <class BearingInCommonFrame>
+void law_global_sum(size_t terms, const BearingInCommonFrame& bearing,
+                    const std::vector<TargetBearing>& targets, double gain, LawWorkspace& workspace,
+                    Eigen::VectorXd& v_W) {
+  SEXTANT_DEMAND(terms == targets.size() && terms > 0);
+  Eigen::VectorXd& v = workspace.sum;
+  v.setZero(targets.front().g_star.size());
+  workspace.projected.resize(v.size());
+  for (size_t k = 0; k < terms; ++k) {
+    project(bearing(k), targets[k].g_star, workspace.projected);
+    v -= workspace.projected;  // Zhao & Zelazo (8): -sum P_gij g*_ij
+  }
+  v_W = gain * v;
+}
+
+}  // namespace
+
 Eigen::VectorXd law_global(const std::vector<Eigen::VectorXd>& g_ij,
                            const std::vector<TargetBearing>& targets, double gain) {
-  SEXTANT_DEMAND(g_ij.size() == targets.size() && !g_ij.empty());
-  Eigen::VectorXd v = Eigen::VectorXd::Zero(g_ij.front().size());
-  for (size_t k = 0; k < g_ij.size(); ++k) {
-    v -= project(g_ij[k], targets[k].g_star);  // Zhao & Zelazo (8): -sum P_gij g*_ij
-  }
-  return gain * v;
+  LawWorkspace workspace;
+  Eigen::VectorXd v_W;
+  law_global_sum(
+      g_ij.size(), [&](size_t k) -> const Eigen::VectorXd& { return g_ij[k]; }, targets, gain,
+      workspace, v_W);
+  return v_W;
 }
 
 Twist law_frameless(const std::vector<NeighbourMeasurement>& measurements,
@@ -69,18 +91,14 @@ void evaluate_law(Law law, const std::vector<NeighbourMeasurement>& measurements
     law_frameless(measurements, targets, gains, workspace, twist);
     return;
   }
-  // law_global on the bearings rotated into the common frame, one at a time.
-  SEXTANT_DEMAND(measurements.size() == targets.size() && !measurements.empty());
-  const int d = static_cast<int>(measurements.front().g_B.size());
-  Eigen::VectorXd& v = workspace.sum;
-  v.setZero(d);
-  workspace.projected.resize(d);
-  for (size_t k = 0; k < measurements.size(); ++k) {
-    workspace.y.noalias() = R_W_B * measurements[k].g_B;  // g_ij in the common frame
-    project(workspace.y, targets[k].g_star, workspace.projected);
-    v -= workspace.projected;  // Zhao & Zelazo (8): -sum P_gij g*_ij
-  }
-  workspace.v_W = gains.position * v;
+  // Law (8) on the bearings rotated into the common frame, one at a time.
+  law_global_sum(
+      measurements.size(),
+      [&](size_t k) -> const Eigen::VectorXd& {
+        workspace.y.noalias() = R_W_B * measurements[k].g_B;  // g_ij in the common frame
+        return workspace.y;
+      },
+      targets, gains.position, workspace, workspace.v_W);
   // The body-frame command of the world-frame law (8).
   twist.v.noalias() = R_W_B.transpose() * workspace.v_W;
   twist.w.resize(0);  // law (8) has no attitude control (any d >= 2).

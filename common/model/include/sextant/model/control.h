@@ -54,7 +54,8 @@ struct LawWorkspace {
 };
 
 /// Law (8): v_i = -k sum_j P(g_ij) g*_ij, with g_ij and g*_ij in the common frame. Any d >= 2.
-/// `targets[k]` belongs to `bearings[k]`; `bearings` holds vectors only (g_ij, global frame).
+/// `targets[k]` belongs to `g_ij[k]`; `g_ij` holds vectors only (global frame). The same code
+/// as evaluate_law's kGlobal, which first rotates body-frame bearings into the common frame.
 Eigen::VectorXd law_global(const std::vector<Eigen::VectorXd>& g_ij,
                            const std::vector<TargetBearing>& targets, double gain);
 
