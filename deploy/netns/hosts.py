@@ -335,9 +335,8 @@ def udp_profile(source_dir, this, peers, path, made_by):
 
 def child_env():
     env = dict(os.environ)
-    for name in ("SEXTANT_DOMAIN", "SEXTANT_PROFILES_FILE", "SEXTANT_PROFILE",
-                 "FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE",
-                 "ROS_DISCOVERY_SERVER", "SEXTANT_TEST_DROP_SENSING_EVERY"):
+    for name in ("SEXTANT_DOMAIN", "FASTRTPS_DEFAULT_PROFILES_FILE",
+                 "FASTDDS_DEFAULT_PROFILES_FILE", "ROS_DISCOVERY_SERVER"):
         env.pop(name, None)
     return env
 

@@ -3,9 +3,8 @@
   Template for a run across hosts (docs/runtime.md): UDPv4 unicast between explicitly listed
   hosts, no multicast, SHM between processes on the same host. Copy this file, replace the
   addresses (THIS_HOST_ADDRESS: the address of the interface this host uses for the run;
-  PEER_*: the other hosts), and select it with `--profile-file FILE --profile sextant_udp` or
-  SEXTANT_PROFILES_FILE=FILE SEXTANT_PROFILE=sextant_udp. Nothing in the project loads this
-  file by default.
+  PEER_*: the other hosts), and select it with `--profile-file FILE --profile sextant_udp`.
+  Nothing in the project loads this file by default.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
