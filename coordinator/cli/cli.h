@@ -17,6 +17,8 @@ void add_bench(CLI::App& app, Context& context);
 void add_plot(CLI::App& app, Context& context);
 void add_campaign(CLI::App& app, Context& context);
 void add_generate(CLI::App& app, Context& context);
+/// Hidden `completion bash`: added last, it writes the completion of every command before it.
+void add_completion(CLI::App& app, Context& context);
 #ifdef SEXTANT_HAVE_DDS
 void add_run(CLI::App& app, Context& context);
 void add_monitor(CLI::App& app, Context& context);

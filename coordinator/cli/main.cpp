@@ -6,7 +6,6 @@ int main(int argc, char** argv) {
   CLI::App cli{"sextant: bearing-only formation control (Zhao & Zelazo 2016; Tron et al.)",
                "sextant"};
   cli.require_subcommand(1);
-  cli.set_version_flag("--version", "sextant 0.1.0");
   sextant::cli::Context context;
   sextant::cli::add_analyze(cli, context);
   sextant::cli::add_sim(cli, context);
@@ -19,6 +18,7 @@ int main(int argc, char** argv) {
   sextant::cli::add_monitor(cli, context);
   sextant::cli::add_security(cli, context);
 #endif
+  sextant::cli::add_completion(cli, context);
   // The sub-commands run in their parse callbacks: app::run maps what they throw.
   return sextant::app::run(cli, argc, argv, [&] { return context.exit_code; });
 }

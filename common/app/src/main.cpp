@@ -74,8 +74,13 @@ void report_fatal_signals() {
 
 }  // namespace
 
+const char* version() { return SEXTANT_VERSION; }
+
 int run(CLI::App& cli, int argc, char** argv, const std::function<int()>& body) {
   const std::string program = cli.get_name().empty() ? "sextant" : cli.get_name();
+  if (cli.get_version_ptr() == nullptr) {
+    cli.set_version_flag("--version", program + " " + version());
+  }
   report_fatal_signals();
   try {
     cli.parse(argc, argv);  // a sub-command's callback runs in here

@@ -17,9 +17,14 @@ constexpr int kExitDone = 0;
 constexpr int kExitFailed = 1;
 constexpr int kExitBadInput = 2;
 
+/// Sextant's version (the CMake project's), as every program's --version prints it after its
+/// name: "sextant-world 0.1.0".
+const char* version();
+
 /// Parses the command line into `cli` and runs `body`, turning what goes wrong into the exit
 /// code and one line on stderr naming the program: a bad command line (CLI11 prints its own
-/// message) and InputError exit 2, any other exception 1; --help and --version exit 0.
+/// message) and InputError exit 2, any other exception 1; --help and --version (added here
+/// unless `cli` has its own) exit 0.
 int run(CLI::App& cli, int argc, char** argv, const std::function<int()>& body);
 
 /// Sets the returned flag on SIGINT and SIGTERM (installed once per process).
