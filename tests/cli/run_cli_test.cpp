@@ -28,12 +28,17 @@ fs::path short_two_agents(const fs::path& dir) {
   return path;
 }
 
-/// Whether this sextant has the DDS runtime (`run` is a sub-command).
-bool have_run(const fs::path& dir) { return sextant("run --help", dir).exit_code == 0; }
+// Whether this sextant has the DDS runtime (`run` is a sub-command) is what the build says
+// (SEXTANT_HAVE_DDS), never what `run` does: a broken `run` fails these tests.
+#ifdef SEXTANT_HAVE_DDS
+constexpr bool kHaveDds = true;
+#else
+constexpr bool kHaveDds = false;
+#endif
 
 TEST(RunCli, JsonProgressOfTheWorldAndQuiet) {
+  if (!kHaveDds) GTEST_SKIP() << "built without the DDS runtime";
   const fs::path dir = test_dir();
-  if (!have_run(dir)) GTEST_SKIP() << "built without the DDS runtime";
   const fs::path scenario = short_two_agents(dir);
   const std::string common =
       "run " + scenario.string() + " --domain " + std::to_string(kDomain) + " --no-plot";
@@ -68,8 +73,8 @@ TEST(RunCli, JsonProgressOfTheWorldAndQuiet) {
 }
 
 TEST(RunCli, DistributedCampaignOfAFlexibleTargetRunsWithAllowFlexible) {
+  if (!kHaveDds) GTEST_SKIP() << "built without the DDS runtime";
   const fs::path dir = test_dir();
-  if (!have_run(dir)) GTEST_SKIP() << "built without the DDS runtime";
   // Fig. 2's trapezoid is not infinitesimally bearing rigid: `run` refuses it (exit 2) unless
   // --allow-flexible, which the campaign must pass on to every variant's run.
   const fs::path scenario = dir / "flexible.yaml";

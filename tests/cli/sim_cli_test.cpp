@@ -204,8 +204,11 @@ TEST(Unit, SimCliFlexibleTargetIsRefusedUnlessAllowed) {
   EXPECT_FALSE(fs::exists(dir / "a" / "summary.json"));
   const CliRun allowed = sextant("sim " + file.string() + " --out " + (dir / "b").string() +
                                   " --allow-flexible --quiet --no-plot", dir);
-  EXPECT_NE(allowed.exit_code, 2) << allowed.err;
-  EXPECT_TRUE(fs::exists(dir / "b" / "summary.json"));
+  EXPECT_EQ(allowed.exit_code, 0) << allowed.err;  // the run itself succeeds
+  const nlohmann::json summary = read_json(dir / "b" / "summary.json");
+  EXPECT_EQ(summary["steps"], 50);  // all of its 0.5 s at dt 0.01
+  EXPECT_EQ(summary["agents"], 8);
+  EXPECT_FALSE(summary.value("interrupted", false));
   fs::remove_all(dir);
 }
 

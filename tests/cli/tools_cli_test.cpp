@@ -4,10 +4,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "cli/svg.h"
 #include "support/cli.h"
@@ -28,8 +31,42 @@ TEST(ToolsCli, PlotRedrawsThePictureOfARun) {
   ASSERT_FALSE(fs::exists(dir / "run/run.png"));
   const CliRun plot = sextant("plot " + (dir / "run").string(), dir);
   EXPECT_EQ(plot.exit_code, 0) << plot.err;
-  EXPECT_TRUE(fs::exists(dir / "run/run.png"));
-  EXPECT_GT(fs::file_size(dir / "run/run.png"), 1000u);
+  // A PNG (its signature and header chunk) of the figure plot_run.py draws: 13 x 4.8 inches
+  // at 110 dpi.
+  const std::string png = slurp(dir / "run/run.png");
+  ASSERT_GE(png.size(), 24u) << "no PNG header";
+  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_EQ(png.substr(12, 4), "IHDR");
+  auto big_endian = [&](size_t at) {
+    std::uint32_t value = 0;
+    for (size_t k = 0; k < 4; ++k) value = value << 8 | static_cast<unsigned char>(png[at + k]);
+    return value;
+  };
+  EXPECT_EQ(big_endian(16), 1430u);  // width
+  EXPECT_EQ(big_endian(20), 528u);   // height
+  // What it shows, read from the same picture drawn as SVG: the run's two trajectories, its
+  // sensing graph initially (dashed) and finally, both formations, the bearing error over
+  // time, the scenario's name and whether it converged.
+  const CliRun svg = sextant("plot " + (dir / "run").string() + " --format svg", dir);
+  ASSERT_EQ(svg.exit_code, 0) << svg.err;
+  const nlohmann::json facts = svg_facts(dir / "run/run.svg");
+  ASSERT_FALSE(facts.is_null());
+  EXPECT_EQ(ids_starting(facts, "trajectory-"),
+            (std::vector<std::string>{"trajectory-0", "trajectory-1"}));
+  for (const char* id :
+       {"initial-edge-0", "final-edge-0", "initial-agents", "final-agents", "bearing-error"}) {
+    EXPECT_TRUE(facts["ids"].contains(id)) << id;
+  }
+  EXPECT_TRUE(facts["ids"]["initial-edge-0"]["dashed"]);
+  EXPECT_FALSE(facts["ids"]["final-edge-0"]["dashed"]);
+  const std::string texts = facts["texts"].dump();
+  EXPECT_NE(texts.find("fig04a-two-agents"), std::string::npos) << texts;
+  const bool converged = read_json(dir / "run/summary.json")["converged"];
+  EXPECT_TRUE(converged);  // Fig. 4(a) converges in its 15 s
+  EXPECT_NE(std::find(facts["texts"].begin(), facts["texts"].end(),
+                      converged ? "converged" : "not converged"),
+            facts["texts"].end())
+      << texts;
   fs::remove_all(dir);
 }
 

@@ -123,7 +123,9 @@ def main():
         for case in CASES:
             print(f"--- {case.__name__}", flush=True)
             case(args)
-            time.sleep(0.2)
+            deadline = time.time() + 5  # the case's processes may still be leaving
+            while shm_port_files(args.domain) and time.time() < deadline:
+                time.sleep(0.05)
             left = shm_port_files(args.domain)
             check(not left, f"{case.__name__}: SHM files of domain {args.domain} left: {left}")
     except (Failure, subprocess.TimeoutExpired) as e:

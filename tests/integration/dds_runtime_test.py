@@ -202,6 +202,24 @@ def wait_for_event(out, name, timeout=30.0):
     raise Failure(f"no {name} event in {out}/events.jsonl within {timeout} s")
 
 
+def wait_for_steps(out, timeout=30.0):
+    """Until the run's trajectory.csv holds a row past t = 0 (the world writes its rows as its
+    buffer fills): the clock has started and steps were taken."""
+    path = os.path.join(out, "trajectory.csv")
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        try:
+            with open(path) as f:
+                next(f, None)  # the header
+                for line in f:
+                    if line.endswith("\n") and float(line.split(",", 1)[0]) > 0:
+                        return
+        except (OSError, ValueError):
+            pass
+        time.sleep(0.05)
+    raise Failure(f"no step recorded in {path} within {timeout} s")
+
+
 def sim(args, scenario, out):
     result = subprocess.run([args.sextant, "sim", scenario, "--out", out, "--no-plot", "--quiet"],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -578,11 +596,11 @@ def case_sigint(args):
     out = os.path.join(args.work, "run")
     watcher = RunWatcher(args.domain)
     watcher.start()
-    # 30000 steps: still running half a second after the start however fast steps are.
+    # 30000 steps: still running when its first steps are recorded however fast steps are.
     scenario = variant(args, "sigint", integration="{dt: 0.01, duration: 300.0}")
     process = start_run(args, scenario, out)
     wait_for_event(out, "all_matched")
-    time.sleep(0.5)
+    wait_for_steps(out)
     process.send_signal(signal.SIGINT)  # our own child, by its pid
     code, output = finish_run(process, timeout=30)
     watcher.stop()
@@ -604,7 +622,7 @@ def case_agent_crash(args):
     watcher.start()
     process = start_run(args, scenario, out)
     wait_for_event(out, "all_matched")
-    time.sleep(0.3)
+    wait_for_steps(out)
     victims = [pid for pid, argv in run_processes(args.domain).items()
                if os.path.basename(argv[0]) == "sextant-agent" and
                argv[argv.index("--agent") + 1] == "5"]

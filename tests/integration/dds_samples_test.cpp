@@ -306,9 +306,13 @@ TEST(DdsAgentNode, RejectsBadSamplesAndAnswersGoodOnes) {
   short_sample.neighbours()[1].R_B_Bj().resize(4);
   msg::Sensing foreign = to_message(0, 5, 3, 0, 0.03, 3, sent, Eigen::MatrixXd());
   foreign.agent(2);
+  std::uint64_t written = 0;
   for (const msg::Sensing* bad : {&nan_sample, &short_sample, &foreign}) {
     ASSERT_TRUE(sensing.write(*bad));
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));  // KEEP_LAST 1: one at a time
+    ++written;
+    // KEEP_LAST 1: the next one only once the agent has rejected this one.
+    ASSERT_TRUE(wait_for([&] { return node.counters().rejected == written; }))
+        << "bad sample " << written << " was not rejected";
   }
   ASSERT_TRUE(sensing.write(to_message(0, 5, 4, 0, 0.04, 3, sent, Eigen::MatrixXd())));
   ASSERT_TRUE(wait_for([&] { return !commands.empty(); })) << "no command for the good sample";
@@ -349,29 +353,35 @@ TEST(DdsAgentNode, LeavesWhenTheWorldSaysTheRunIsOver) {
   TopicReader<msg::Command, msg::CommandPubSubType> command_reader(
       world, kCommandTopic, reader_qos(TopicKind::kCommand, Mode::kRealtime),
       [](const msg::Command&, const auto&) {});
+  std::atomic<bool> ready{false};
+  TopicReader<msg::AgentStatus, msg::AgentStatusPubSubType> status_reader(
+      world, kStatusTopic, reader_qos(TopicKind::kStatus, Mode::kRealtime),
+      [&](const msg::AgentStatus& s, const auto&) {
+        if (s.state() == msg::AGENT_READY && s.run() == 6) ready = true;
+      });
   TopicWriter<msg::Sensing, msg::SensingPubSubType> sensing(
       world, sensing_topic(0), writer_qos(TopicKind::kSensing, Mode::kRealtime));
   TopicWriter<msg::FormationSpec, msg::FormationSpecPubSubType> spec_writer(
       world, kFormationSpecTopic, writer_qos(TopicKind::kFormationSpec, Mode::kRealtime));
   msg::FormationSpec spec = to_message(two_neighbour_spec(), 3, 6, Mode::kRealtime);
   ASSERT_TRUE(spec_writer.write(spec));
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (sensing.matched() == 0 && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  ASSERT_GT(sensing.matched(), 0) << "the agent never subscribed to its sensing";
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  auto wait_for = [](auto condition) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (!condition() && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return condition();
+  };
+  // Serving the unfinished spec: subscribed to its sensing and ready for the run.
+  ASSERT_TRUE(wait_for([&] { return sensing.matched() > 0 && ready; }))
+      << "the agent never became ready (sensing matched " << sensing.matched() << ")";
   EXPECT_EQ(code.load(), -1) << "the agent left before the run was over";
   spec.finished(true);
   ASSERT_TRUE(spec_writer.write(spec));
-  const auto sent = std::chrono::steady_clock::now();
-  while (code.load() == -1 && std::chrono::steady_clock::now() < sent + std::chrono::seconds(5)) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  const double waited =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
-  EXPECT_EQ(code.load(), 0) << "the agent did not leave when the run was over";
-  EXPECT_LT(waited, 0.4) << "left after " << waited << " s (goodbye grace is 0.5 s)";
+  // With the world's writers matched all along (checked below), only the goodbye lets it go.
+  EXPECT_TRUE(wait_for([&] { return code.load() != -1; }))
+      << "the agent did not leave when the run was over";
+  EXPECT_EQ(code.load(), 0);
   EXPECT_EQ(sensing.matched(), 1) << "the world's writer went: the test proves nothing";
   stop = true;
   serving.join();

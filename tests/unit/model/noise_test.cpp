@@ -199,6 +199,41 @@ TEST(Unit, NoiseKeyedNormalIsStandardNormal) {
   EXPECT_NEAR(double(within_one) / samples, 0.6827, 0.01);  // P(|x| < 1) of N(0, 1)
 }
 
+TEST(Unit, NoiseKeyedDrawsHaveTheirKnownValues) {
+  // Known answers, so that a change of the generator (its constants, the order in which a key
+  // is mixed, the uniform mapping, Box-Muller, which index a draw takes) cannot pass: every
+  // recorded noisy or faulted run depends on these draws. splitmix64: the first three outputs
+  // of Vigna's reference splitmix64.c seeded with 0 (its state advances by the constant before
+  // mixing, so output n is splitmix64((n - 1) * 0x9e3779b97f4a7c15) here). The rest were
+  // computed by an implementation of keyed_random.h's and noise.cpp's definitions in Python
+  // (integers exact, the double operations in the same order).
+  EXPECT_EQ(splitmix64(0), 0xe220a8397b1dcdafULL);
+  EXPECT_EQ(splitmix64(0x9e3779b97f4a7c15ULL), 0x6e789e6aa1b965f4ULL);
+  EXPECT_EQ(splitmix64(0x3c6ef372fe94f82aULL), 0x06c45d188009454fULL);
+  EXPECT_EQ(keyed_bits({1, 0, 0, 0, 0}), 0x348c3d1af8bec8e5ULL);
+  EXPECT_EQ(keyed_bits({42, 7, 1000, 2, 16}), 0x031a63e74fb61650ULL);
+  // keyed_normal(seed, agent, step, neighbour, index); libm's log and cos may differ in the
+  // last bits between C libraries: a few ulps.
+  EXPECT_DOUBLE_EQ(keyed_normal(1, 0, 0, 0, 0), 0x1.c58323b56e8fcp+0);
+  EXPECT_DOUBLE_EQ(keyed_normal(1, 0, 0, 0, 1), 0x1.242f4154638e6p+1);
+  EXPECT_DOUBLE_EQ(keyed_normal(1, 3, 17, 5, 0), 0x1.b4abd775df63cp-1);
+  EXPECT_DOUBLE_EQ(keyed_normal(42, 7, 1000, 2, 16), -0x1.20fa4c67b6cd0p+0);
+  EXPECT_DOUBLE_EQ(keyed_normal(11, 12, 49999, 4, 0), -0x1.57ad498b5ee7dp-1);
+  // A bearing draw takes the indices 0..d-1 of its key, a rotation draw 16 on: agent 2's
+  // sensing of neighbour 1 at step 30, seed 5.
+  NoiseModel model;
+  model.seed = 5;
+  model.bearing_std_rad = 0.05;
+  const Eigen::VectorXd g = noisy_bearing(model, 2, 30, 1, Eigen::Vector3d(0.6, 0.0, 0.8));
+  EXPECT_NEAR(g(0), 0.6158594741098685, 1e-15);
+  EXPECT_NEAR(g(1), 0.07331835573550029, 1e-15);
+  EXPECT_NEAR(g(2), 0.7844370764193639, 1e-15);
+  model.orientation_std_rad = 0.1;
+  const Eigen::MatrixXd R = noisy_rotation(model, 2, 30, 1, Eigen::Matrix2d::Identity());
+  EXPECT_NEAR(R(1, 0), -0.03928593597310642, 1e-15);  // sin of 0.1 * keyed_normal(5,2,30,1,16)
+  EXPECT_NEAR(R(0, 0), 0.999228009632795, 1e-15);
+}
+
 TEST(Unit, NoiseKeyedUniformIsStrictlyInsideTheUnitInterval) {
   // The draws behind noise and faults (keyed_random.h): the lowest bit pattern maps to the
   // midpoint of the first of the 2^53 cells, so log(u) is finite; the midpoint of the last

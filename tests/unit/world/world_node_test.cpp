@@ -36,13 +36,17 @@ struct FakeAgents {
   std::set<int> silent;      // agents that never answer
   bool foreign_commands = false;  // also send a command of no agent and one of another run
   bool impostor = false;  // another participant writes agent 0's commands, well-formed
+  // Answer on the world's own thread as each sensing sample is written (realtime only: in
+  // lockstep the last answer drives the next round, on the thread that wrote the sample), so
+  // that what reaches the world does not depend on how the threads are scheduled.
+  bool answer_at_once = false;
 };
 
 class FakeTransport : public WorldTransport {
  public:
   FakeTransport(const Scenario& scenario, WorldEvents& events, FakeAgents agents)
       : events_(events), agents_(std::move(agents)), prepared_(scenario.agents()),
-        received_(scenario.agents(), 0) {
+        sent_(scenario.agents(), 0), received_(scenario.agents(), 0) {
     for (AgentSpec& spec : agent_specs(scenario)) controllers_.emplace_back(std::move(spec));
     worker_ = std::thread([this] { serve(); });
   }
@@ -69,11 +73,18 @@ class FakeTransport : public WorldTransport {
     prepared_[agent] = SensingRound{step, stage, t, measurements, compass};
   }
   bool send_sensing(int agent) override {
+    ++sent_[agent];
+    if (agents_.answer_at_once) {
+      answer({Item::kSensing, agent, prepared_[agent]});
+      return true;
+    }
     std::lock_guard<std::mutex> lock(mutex_);
     queue_.push_back({Item::kSensing, agent, prepared_[agent]});
     wake_.notify_all();
     return true;
   }
+  /// Sensing samples written to each agent (the world's thread only).
+  const std::vector<long>& sent() const { return sent_; }
   void publish_telemetry(const WorldState&, long, long, double, double, double,
                          bool finished) override {
     finished_ = finished_ || finished;
@@ -136,34 +147,40 @@ class FakeTransport : public WorldTransport {
         events_.on_command(std::move(other_run));
         continue;
       }
-      const int i = item.agent;
-      ++received_[i];
-      if (agents_.drop_every > 0 && received_[i] % agents_.drop_every == 0) continue;
-      if (agents_.silent.count(i) != 0) continue;
-      CommandSample command;
-      command.agent = i;
-      command.run = run_;
-      command.step = item.round.step;
-      command.stage = item.round.stage;
-      command.twist = controllers_[i].command(item.round.measurements, item.round.R_W_B);
-      command.writer = writer_of(i, kCommandEntity);
-      if (agents_.impostor && i == 0) {
-        // Before the real answer, the same command with v = (5, 0, 0) from a participant that
-        // read the run's nonce and the step off the domain.
-        CommandSample fake = command;
-        fake.twist.v = Eigen::Vector3d(5.0, 0.0, 0.0);
-        fake.writer = writer_of(kImpostor, kCommandEntity);
-        events_.on_command(std::move(fake));
-      }
-      events_.on_command(std::move(command));
+      answer(item);
     }
+  }
+
+  /// Agent item.agent's answer to the sensing sample `item`.
+  void answer(const Item& item) {
+    const int i = item.agent;
+    ++received_[i];
+    if (agents_.drop_every > 0 && received_[i] % agents_.drop_every == 0) return;
+    if (agents_.silent.count(i) != 0) return;
+    CommandSample command;
+    command.agent = i;
+    command.run = run_;
+    command.step = item.round.step;
+    command.stage = item.round.stage;
+    command.twist = controllers_[i].command(item.round.measurements, item.round.R_W_B);
+    command.writer = writer_of(i, kCommandEntity);
+    if (agents_.impostor && i == 0) {
+      // Before the real answer, the same command with v = (5, 0, 0) from a participant that
+      // read the run's nonce and the step off the domain.
+      CommandSample fake = command;
+      fake.twist.v = Eigen::Vector3d(5.0, 0.0, 0.0);
+      fake.writer = writer_of(kImpostor, kCommandEntity);
+      events_.on_command(std::move(fake));
+    }
+    events_.on_command(std::move(command));
   }
 
   WorldEvents& events_;
   FakeAgents agents_;
   std::vector<AgentController> controllers_;
   std::vector<SensingRound> prepared_;  // the world's thread only
-  std::vector<long> received_;          // the worker only
+  std::vector<long> sent_;              // the world's thread only
+  std::vector<long> received_;          // whoever answers: the worker, or the world's thread
   std::uint64_t run_ = 0;
   std::mutex mutex_;
   std::condition_variable wake_;
@@ -184,6 +201,7 @@ struct WorldRun {
   nlohmann::json summary;
   std::vector<nlohmann::json> events;
   bool telemetry_finished = false;
+  std::vector<long> sensing_sent;  // per agent, as the transport saw the world write them
 };
 
 WorldRun run_world(const Scenario& scenario, const testing::fs::path& out, FakeAgents agents,
@@ -202,6 +220,7 @@ WorldRun run_world(const Scenario& scenario, const testing::fs::path& out, FakeA
     });
     result.exit_code = node.run(stop);
     result.telemetry_finished = transport->finished_;
+    result.sensing_sent = transport->sent();
   }
   result.summary = read_json(out / "summary.json");
   std::istringstream lines(slurp(out / "events.jsonl"));
@@ -306,7 +325,10 @@ TEST(WorldNode, LostSensingIsSentAgainAndTheRunStillEqualsSim) {
 TEST(WorldNode, ASilentAgentMissesTheDeadlineAndTheOthersGoOn) {
   const auto dir = test_dir();
   Scenario s = fig12(0.2);
-  s.runtime.step_timeout_s = 0.05;
+  // The deadline is what is tested, so it is a time; the others answer on the transport's
+  // thread within microseconds, which a 50 ms deadline raced under a loaded sanitizer build:
+  // 2 s is waited once (agent 5 is not waited for again), and no thread is starved that long.
+  s.runtime.step_timeout_s = 2.0;
   FakeAgents agents;
   agents.silent = {5};
   const WorldRun run = run_world(s, dir / "world", agents);
@@ -335,16 +357,23 @@ TEST(WorldNode, RealtimeTicksEveryStepAndHoldsTheCommands) {
   Scenario s = fig12(0.5);
   s.runtime.mode = Mode::kRealtime;
   s.runtime.rate_hz = 1.0 / s.dt;  // 100 Hz: 50 ticks
-  const WorldRun run = run_world(s, dir / "world", {});
+  FakeAgents agents;
+  agents.answer_at_once = true;  // every sample answered before the next tick, however loaded
+  const WorldRun run = run_world(s, dir / "world", agents);
   EXPECT_EQ(run.exit_code, 0);
   EXPECT_EQ(run.summary["steps"], s.steps());
   EXPECT_EQ(run.summary["mode"], "realtime");
   EXPECT_EQ(run.summary["rate_hz"], 100.0);
-  // Every agent answered (nearly) every tick; what was not applied is counted.
-  EXPECT_GE(run.summary["agents"].get<int>(), 8);
+  // The world wrote every agent's sensing on every tick, and counted every answer.
+  EXPECT_EQ(run.summary["agents"].get<int>(), 8);
+  ASSERT_EQ(run.sensing_sent.size(), 8u);
   const nlohmann::json totals = run.events[run.events.size() - 1];
   ASSERT_EQ(totals["event"], "command_totals");
-  for (const nlohmann::json& a : totals["agents"]) EXPECT_GE(a["commands"].get<long>(), s.steps() - 2);
+  ASSERT_EQ(totals["agents"].size(), 8u);
+  for (size_t i = 0; i < 8; ++i) {
+    EXPECT_EQ(run.sensing_sent[i], s.steps()) << "agent " << i;
+    EXPECT_EQ(totals["agents"][i]["commands"].get<long>(), run.sensing_sent[i]) << "agent " << i;
+  }
   // The formation moved towards its target (errors.csv: t,bearing_error,sync_error).
   std::istringstream errors(slurp(dir / "world/errors.csv"));
   std::string header, first;
