@@ -49,3 +49,4 @@ endif()
 if(SEXTANT_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+add_subdirectory(deploy/debian)  # after the programs: made from them

@@ -37,36 +37,3 @@ install(FILES ${PROJECT_BINARY_DIR}/cmake/sextantConfig.cmake
   ${PROJECT_BINARY_DIR}/cmake/sextantConfigVersion.cmake
   ${PROJECT_SOURCE_DIR}/cmake/FindSuiteSparseQR.cmake
   DESTINATION ${SEXTANT_INSTALL_CMAKEDIR} COMPONENT development)
-
-# Debian packages (`cpack -G DEB` in the build tree, docs/install.md): sextant (component
-# runtime: the programs and share/sextant under /usr; Depends from dpkg-shlibdeps) and
-# sextant-dev (component development: headers, static libraries, the CMake package; Depends
-# by hand on the -dev packages whose CMake packages sextantConfig.cmake finds, checked by the
-# test install.deb).
-set(CPACK_PACKAGE_NAME sextant)
-set(CPACK_PACKAGE_VENDOR "Sextant")
-set(CPACK_PACKAGE_CONTACT "Sextant maintainers <sextant@localhost>")
-set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
-  "bearing-only formation control: rigidity toolkit and multi-process DDS runtime")
-set(CPACK_PACKAGE_DESCRIPTION "Sextant analyses the bearing rigidity of formations and runs \
-bearing-only formation control (Zhao & Zelazo law (19)) with every agent its own process over \
-Fast DDS, a simulated world process, faults and plots.")
-set(CPACK_PACKAGE_HOMEPAGE_URL "https://localhost/sextant")
-set(CPACK_GENERATOR DEB)
-set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
-set(CPACK_COMPONENTS_ALL runtime development)
-set(CPACK_DEB_COMPONENT_INSTALL ON)
-set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
-set(CPACK_DEBIAN_PACKAGE_SECTION science)
-set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME sextant)
-set(CPACK_DEBIAN_RUNTIME_PACKAGE_RECOMMENDS "python3, python3-matplotlib, python3-numpy")
-set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_NAME sextant-dev)
-set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_SECTION libdevel)
-set(SEXTANT_DEV_DEPENDS "sextant (= ${PROJECT_VERSION})" "libeigen3-dev (>= 3.4)"
-  libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libsuitesparse-dev)
-if(SEXTANT_BUILD_DDS)
-  list(APPEND SEXTANT_DEV_DEPENDS libfastrtps-dev libfastcdr-dev)
-endif()
-list(JOIN SEXTANT_DEV_DEPENDS ", " CPACK_DEBIAN_DEVELOPMENT_PACKAGE_DEPENDS)
-include(CPack)

@@ -14,6 +14,8 @@ packages=(
   iproute2 nftables procps
   openssl  # the credentials of run --secure and security init (docs/security.md)
   dpkg-dev file  # cpack -G DEB: dpkg-shlibdeps, and file to find the programs
+  help2man  # the manual pages, made from the programs' --help at build time
+  lintian  # Debian's checker of the packages (test install.deb)
   clang-14 libclang-rt-14-dev  # the sanitizer and libFuzzer build of .ci/run (docs/security.md)
 )
 

@@ -8,11 +8,14 @@ relocatable  `cmake --install` into a temporary prefix, the prefix moved elsewhe
              (skipped) where such a namespace is not permitted, after the other checks.
 custom_law   examples/custom_law built against a moved prefix by find_package(sextant) and run
              as every agent of Fig. 12 to convergence (the trees hidden where permitted).
-deb          `cpack -G DEB`: the runtime package holds the programs and share/sextant under
-             /usr and depends on the Debian package of every library its programs link (Fast
-             DDS's among them); the -dev package holds the headers, libraries and the CMake
-             package and depends on the package of every CMake package that config finds;
-             the extracted packages run `sim` with their data found beside the programs.
+deb          `cpack -G DEB`: sextant, sextant-dev and sextant-dbgsym; lintian finds no error and
+             no warning in the first two; the runtime package holds the programs, their manual
+             pages, the bash completion and share/sextant under /usr, each package its
+             copyright and changelog; the programs are stripped, their symbols in -dbgsym by
+             build id; what every packaged file needs is covered by its package's Depends and
+             Recommends (package_needs.py); the -dev package's Depends cover the package of
+             every CMake package its config finds; the extracted packages run `sim` with their
+             data found beside the programs.
 
 usage: install_test.py CASE --source-dir S --build-dir B --cmake CMAKE --cpack CPACK
                        --domain D
@@ -24,6 +27,8 @@ import shutil
 import subprocess
 import sys
 import tempfile
+
+from package_needs import InstalledPackages, deb_field, owning_packages, package_names, unmet_needs
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SKIPPED = 77
@@ -178,86 +183,92 @@ def case_custom_law(args, tmp):
     return 0
 
 
-def deb_field(deb, field):
-    return subprocess.run(["dpkg-deb", "-f", deb, field], stdout=subprocess.PIPE,
-                          text=True, check=True).stdout.strip()
+def programs(args):
+    """The programs of an installed prefix (relative to it)."""
+    return [f for f in expected_files(args) if f.startswith("bin/")]
 
 
-def package_names(depends):
-    """Package names of a Depends field ("a (>= 1), b | c" -> {a, b, c})."""
-    names = set()
-    for alternative in re.split(r"[,|]", depends):
-        m = re.match(r"\s*([a-z0-9][a-z0-9+.\-]*)", alternative)
-        if m:
-            names.add(m.group(1))
-    return names
+def package_files(args):
+    """What the packages hold beside expected_files(): a manual page per program, the bash
+    completion, each package's copyright and changelog, the README."""
+    files = [f"share/man/man1/{os.path.basename(p)}.1.gz" for p in programs(args)]
+    files.append("share/bash-completion/completions/sextant")
+    for package in ("sextant", "sextant-dev"):
+        files += [f"share/doc/{package}/copyright", f"share/doc/{package}/changelog.gz"]
+    files.append("share/doc/sextant/README.md.gz")
+    return files
 
 
-def owning_packages(paths):
-    """path -> the installed Debian packages holding it (as dpkg knows it: /lib or /usr/lib;
-    empty when none does), by one dpkg -S."""
-    variants = {}
-    for path in paths:
-        names = {path, os.path.realpath(path)}
-        for name in list(names):
-            if name.startswith("/usr/lib/"):
-                names.add(name[len("/usr"):])
-            elif name.startswith("/lib/"):
-                names.add("/usr" + name)
-        variants[path] = names
-    queried = sorted(set().union(*variants.values())) if variants else []
-    listing = subprocess.run(["dpkg", "-S", *queried], stdout=subprocess.PIPE,
-                             stderr=subprocess.DEVNULL, text=True).stdout
-    holders = {}
-    for line in listing.splitlines():
-        owners, _, held = line.rpartition(": ")
-        holders.setdefault(held, set()).update(o.strip().split(":")[0]
-                                               for o in owners.split(","))
-    return {path: set().union(*(holders.get(n, set()) for n in names))
-            for path, names in variants.items()}
+def lintian(debs):
+    """Debian's own checker: no error and no warning (informational tags are printed)."""
+    if shutil.which("lintian") is None:
+        raise Failure("lintian is not installed (deploy/install-deps.sh installs it)")
+    result = subprocess.run(["lintian", "--fail-on", "error,warning", "--display-level",
+                             ">=info", "--tag-display-limit", "0", *debs],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            timeout=600)
+    print("lintian " + " ".join(os.path.basename(d) for d in debs) + ":\n" +
+          (result.stdout or "(nothing to say)\n"))
+    tags = [line for line in result.stdout.splitlines() if re.match(r"^[EW]: ", line)]
+    check(result.returncode == 0 and not tags,
+          f"lintian exited {result.returncode} with errors or warnings:\n" + "\n".join(tags))
 
 
-class InstalledPackages:
-    """Depends and Provides of every installed package, read once (dpkg-query)."""
+def elf_sections(path):
+    return set(re.findall(r"^\s*\[\s*\d+\]\s+(\S+)",
+                          run(["readelf", "-S", "-W", path]), flags=re.M))
 
-    def __init__(self):
-        listing = subprocess.run(
-            ["dpkg-query", "-W", "-f", "${Package}\t${Depends}, ${Pre-Depends}\t${Provides}\n"],
-            stdout=subprocess.PIPE, text=True, check=True).stdout
-        self.depends, self.provides = {}, {}
-        for line in listing.splitlines():
-            name, depends, provides = (line.split("\t") + ["", ""])[:3]
-            self.depends[name] = package_names(depends)
-            self.provides[name] = package_names(provides)
 
-    def closure(self, names):
-        """`names` and every installed package they depend on, transitively."""
-        seen, todo = set(), list(names)
-        while todo:
-            name = todo.pop()
-            if name not in seen:
-                seen.add(name)
-                todo += [n for n in self.depends.get(name, ()) if n not in seen]
-        return seen
+def build_id(path):
+    m = re.search(r"Build ID: ([0-9a-f]+)", run(["readelf", "-n", path]))
+    check(m, f"{path} has no build id")
+    return m.group(1)
+
+
+def check_debug_symbols(args, root, dbgsym_root):
+    """The programs are stripped, and their symbols are in the -dbgsym package under
+    /usr/lib/debug/.build-id/ID[:2]/ID[2:].debug, as Debian's, found by build id."""
+    for program in programs(args):
+        path = os.path.join(root, "usr", program)
+        sections = elf_sections(path)
+        left = sorted(s for s in sections if s == ".symtab" or s.startswith(".debug_"))
+        check(not left, f"{program} is not stripped: it still has {left}")
+        check(".gnu_debuglink" in sections, f"{program} does not name its debug file")
+        bid = build_id(path)
+        debug = os.path.join(dbgsym_root, "usr", "lib", "debug", ".build-id", bid[:2],
+                             bid[2:] + ".debug")
+        check(os.path.isfile(debug), f"no debug file {debug} for {program}")
+        check(build_id(debug) == bid, f"{debug}: another build id")
+        functions = re.findall(r"\sFUNC\s+\S+\s+\S+\s+\d+\s+(\S+)$",
+                               run(["readelf", "-s", "-W", debug]), flags=re.M)
+        check("main" in functions and len(functions) > 100,
+              f"{debug}: {len(functions)} function symbols, main among them: {'main' in functions}")
+        info = ".debug_info" in elf_sections(debug)
+        print(f"{program}: stripped; {os.path.relpath(debug, dbgsym_root)} holds its symbols"
+              f"{' and DWARF' if info else ' (a Release build: no DWARF; RelWithDebInfo adds it)'}")
 
 
 def case_deb(args, tmp):
     out = os.path.join(tmp, "packages")
     run([args.cpack, "--config", os.path.join(args.build_dir, "CPackConfig.cmake"), "-G", "DEB",
          "-B", out])
-    debs = {deb_field(os.path.join(out, f), "Package"): os.path.join(out, f)
-            for f in os.listdir(out) if f.endswith(".deb")}
-    check(set(debs) == {"sextant", "sextant-dev"}, f"packages made: {sorted(debs)}")
-    for name, deb in sorted(debs.items()):
+    made = {deb_field(os.path.join(out, f), "Package"): os.path.join(out, f)
+            for f in os.listdir(out) if f.endswith((".deb", ".ddeb"))}
+    check(set(made) == {"sextant", "sextant-dev", "sextant-dbgsym"},
+          f"packages made: {sorted(made)}")
+    debs = {name: made[name] for name in ("sextant", "sextant-dev")}
+    for name, deb in sorted(made.items()):
         print(f"{os.path.basename(deb)}: {os.path.getsize(deb)} bytes; Depends: "
-              f"{deb_field(deb, 'Depends')}")
+              f"{deb_field(deb, 'Depends')}; Recommends: {deb_field(deb, 'Recommends')}")
+    lintian(list(debs.values()))
 
     # Contents (dpkg-deb -c) and layout, by component.
     listing = {name: {line.split()[-1].lstrip(".") for line in
                       run(["dpkg-deb", "-c", deb]).splitlines() if line.strip()}
                for name, deb in debs.items()}
-    files = ["/usr/" + f for f in expected_files(args)]
-    runtime = [f for f in files if f.startswith(("/usr/bin/", "/usr/share/"))]
+    files = ["/usr/" + f for f in expected_files(args) + package_files(args)]
+    runtime = [f for f in files
+               if f.startswith(("/usr/bin/", "/usr/share/")) and "/sextant-dev/" not in f]
     development = [f for f in files if f not in runtime]
     check(not [f for f in runtime if f not in listing["sextant"]],
           f"missing from the sextant package: {[f for f in runtime if f not in listing['sextant']]}")
@@ -267,36 +278,37 @@ def case_deb(args, tmp):
     check(not [f for f in listing["sextant"] if f.startswith(("/usr/include/", "/usr/lib/"))],
           "the runtime package holds development files")
 
-    root = os.path.join(tmp, "root")
+    roots = {name: os.path.join(tmp, "extracted", name) for name in made}
+    for name, deb in made.items():
+        os.makedirs(roots[name])
+        run(["dpkg-deb", "-x", deb, roots[name]])
+    root = os.path.join(tmp, "root")  # both packages together, as installed
     for deb in debs.values():
         run(["dpkg-deb", "-x", deb, root])
     check_no_tree_paths(args, root)
+    check_debug_symbols(args, roots["sextant"], roots["sextant-dbgsym"])
 
-    # Runtime: a package for every library the programs link (their NEEDED entries, as
-    # dpkg-shlibdeps reads them), Fast DDS's too; a package may be named by what it provides.
-    depends = package_names(deb_field(debs["sextant"], "Depends"))
+    # Depends and Recommends cover what every file of each package needs (package_needs.py).
     installed = InstalledPackages()
-    library_paths = {}
-    for program in ("sextant", "sextant-world", "sextant-agent"):
-        path = os.path.join(root, "usr", "bin", program)
-        needed = re.findall(r"\(NEEDED\)\s+Shared library: \[(\S+)\]",
-                            run(["readelf", "-d", path]))
-        resolved = dict(re.findall(r"^\s*(\S+) => (/\S+)", run(["ldd", path]), flags=re.M))
-        check(needed and set(needed) <= set(resolved),
-              f"{program}: NEEDED {needed}, resolved {sorted(resolved)}")
-        library_paths.update({lib: resolved[lib] for lib in needed})
-    owners = owning_packages(library_paths.values())
-    linked = {lib: set().union(*({o} | installed.provides.get(o, set()) for o in owners[path]))
-              if owners[path] else set() for lib, path in library_paths.items()}
-    fastrtps = [lib for lib in linked if lib.startswith("libfastrtps.so")]
-    check(fastrtps and linked[fastrtps[0]], f"sextant-agent links no packaged libfastrtps: "
-                                            f"{linked}")
-    unowned = sorted(lib for lib, owners in linked.items() if not owners)
-    check(not unowned, f"linked libraries no Debian package holds: {unowned}")
-    undeclared = {lib: owners for lib, owners in linked.items() if not owners & depends}
-    check(not undeclared, f"linked libraries whose packages are not in Depends: {undeclared}")
-    print(f"Depends covers the {len(linked)} libraries linked, Fast DDS's "
-          f"({', '.join(sorted(linked[fastrtps[0]]))}) among them")
+    for name, deb in sorted(debs.items()):
+        unmet, needs = unmet_needs(deb, roots[name], installed, debs)
+        kinds = {}
+        for need in needs:
+            kind = need.what.split()[0] if " " in need.what else "library"
+            kinds.setdefault(kind, set()).add((need.what, ", ".join(sorted(need.owners))))
+        for kind, items in sorted(kinds.items()):
+            print(f"{name} needs ({kind}): " + "; ".join(f"{w} from {o}" for w, o in sorted(items)))
+        check(not unmet, f"{name}: needs its fields do not cover:\n" + "\n".join(unmet))
+        if name == "sextant":
+            # Not vacuous: the programs link Fast DDS and the plot scripts import matplotlib.
+            whats = {n.what for n in needs}
+            check(any(w.startswith("libfastrtps.so") for w in whats) and
+                  "module matplotlib" in whats, f"the needs of sextant miss the obvious: {whats}")
+    # The completion installed is what the packaged sextant makes.
+    completion = os.path.join(root, "usr", "share", "bash-completion", "completions", "sextant")
+    with open(completion) as f:
+        check(f.read() == run([os.path.join(root, "usr", "bin", "sextant"), "completion", "bash"]),
+              f"{completion} is not `sextant completion bash`")
 
     # Development: a consumer configured against the extracted packages; the package of every
     # CMake package (and SuiteSparse header) found for it must be in sextant-dev's Depends,
