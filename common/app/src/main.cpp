@@ -96,8 +96,13 @@ void outputs_complete(int exit_code) {
 #endif
 }
 
+const char* version() { return SEXTANT_VERSION; }
+
 int run(CLI::App& cli, int argc, char** argv, const std::function<int()>& body) {
   const std::string program = cli.get_name().empty() ? "sextant" : cli.get_name();
+  if (cli.get_version_ptr() == nullptr) {
+    cli.set_version_flag("--version", program + " " + version());
+  }
 #ifndef SEXTANT_ASAN
   static std::string named;  // lives as long as the process: the handler reads it
   named = program;
