@@ -11,6 +11,7 @@ packages=(
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libsuitesparse-dev
   python3 python3-matplotlib python3-numpy python3-yaml
+  pybind11-dev python3-dev python3-pytest  # the Python module and its tests (docs/python.md)
   iproute2 nftables procps
   openssl  # the credentials of run --secure and security init (docs/security.md)
   dpkg-dev file  # cpack -G DEB: dpkg-shlibdeps, and file to find the programs

@@ -165,6 +165,34 @@ if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
   endforeach()
 endif()
 
+# The Python module (docs/python.md): pytest with Debian's python3 (numpy, python3-pytest), the
+# package from the build tree. python.agent_law runs distributed runs with laws written in
+# Python (domain 88, under the DDS tests' lock).
+if(SEXTANT_BUILD_PYTHON AND TARGET _sextant)
+  set(python_env
+    "PYTHONPATH=${PROJECT_BINARY_DIR}/lib/python3/dist-packages"
+    "SEXTANT_CLI=$<TARGET_FILE:sextant>" "SEXTANT_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+    "PYTHONDONTWRITEBYTECODE=1")
+  set(python_cases analysis simulate bad_input interrupt)
+  if(SEXTANT_BUILD_DDS)
+    list(APPEND python_cases python_law)
+  endif()
+  foreach(case IN LISTS python_cases)
+    set(name python.${case})
+    if(case STREQUAL "python_law")
+      set(name python.agent_law)
+    endif()
+    add_test(NAME ${name}
+      COMMAND ${SEXTANT_PYTHON} -m pytest -q -p no:cacheprovider -rs
+        ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${case}.py
+        --basetemp=${CMAKE_CURRENT_BINARY_DIR}/python/${case})
+    set_tests_properties(${name} PROPERTIES ENVIRONMENT "${python_env}" LABELS python
+      TIMEOUT 300)
+  endforeach()
+  set_tests_properties(python.agent_law PROPERTIES LABELS "python;integration;dds"
+    ENVIRONMENT "${python_env};SEXTANT_TEST_DOMAIN=88" TIMEOUT 600)
+endif()
+
 # `sextant bench` is tested against a real benchmark program.
 if(SEXTANT_BUILD_BENCHMARKS AND TARGET tools_cli_test)
   add_dependencies(tools_cli_test sim_bench)

@@ -16,40 +16,18 @@ namespace sextant::cli {
 
 SimOutcome run_sim(const Scenario& scenario, const std::string& out,
                    const app::ProgressOptions& progress_options) {
-  RunRecorder recorder(scenario, out, "sim");
-  const long steps = scenario.steps();
-  recorder.event({{"event", "start"}, {"mode", "sim"}, {"agents", scenario.agents()},
-                  {"steps", steps}},
-                 0.0);
-  const app::StepProgress progress(steps, progress_options);
-  // simulate(), with the loop at hand: the recorder takes the smallest distance between two
-  // agents of each step from the loop's health check instead of computing it again.
-  const StepLoop* running = nullptr;  // set before the loop runs
-  StepLoop loop(
-      scenario, [&](nlohmann::json line, double t) { recorder.event(std::move(line), t); },
-      {[&](long step, double t, const WorldState& state) {
-         recorder.observe(step, t, state, step == steps, running->min_distance());
-         if (progress.due(step)) {
-           const FormationErrors e = formation_errors(scenario, state);
-           progress.report(step, t, e.bearing, e.sync);
-         }
-         return true;
-       },
-       nullptr, nullptr});
-  running = &loop;
-  ControllerCommands controllers(scenario, loop);
-  run_loop(loop, controllers);
-  const SimulationResult result = loop.finish();
-  if (result.diverged) {
-    recorder.observe(result.steps, result.steps * scenario.dt, result.final_state, true);
-    recorder.event({{"event", "diverged"}, {"step", result.steps}}, result.steps * scenario.dt);
-  }
-  recorder.event({{"event", "end"}, {"steps", result.steps}}, result.steps * scenario.dt);
-  nlohmann::json extra = {{"diverged", result.diverged}};
-  if (!result.faults.is_null()) extra["faults"] = result.faults;
+  const app::StepProgress progress(scenario.steps(), progress_options);
+  const RecordedSimulation recorded =
+      record_simulation(scenario, out, [&](long step, double t, const WorldState& state) {
+        if (progress.due(step)) {
+          const FormationErrors e = formation_errors(scenario, state);
+          progress.report(step, t, e.bearing, e.sync);
+        }
+        return true;
+      });
   SimOutcome outcome;
-  outcome.summary = recorder.finish(result.final_state, result.steps, extra);
-  outcome.exit_code = result.diverged ? 1 : 0;
+  outcome.summary = recorded.summary;
+  outcome.exit_code = recorded.diverged ? 1 : 0;
   return outcome;
 }
 

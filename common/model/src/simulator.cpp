@@ -1,5 +1,7 @@
 #include "sextant/model/simulator.h"
 
+#include "sextant/model/record.h"
+
 namespace sextant {
 
 std::vector<Twist> command_all(const WorldModel& world,
@@ -40,6 +42,40 @@ SimulationResult simulate(const Scenario& scenario, const StepObserver& observer
   ControllerCommands controllers(scenario, loop);
   run_loop(loop, controllers);
   return loop.finish();
+}
+
+RecordedSimulation record_simulation(const Scenario& scenario, const std::string& out,
+                                     const StepObserver& observer) {
+  RunRecorder recorder(scenario, out, "sim");
+  const long steps = scenario.steps();
+  recorder.event({{"event", "start"}, {"mode", "sim"}, {"agents", scenario.agents()},
+                  {"steps", steps}},
+                 0.0);
+  // simulate(), with the loop at hand: the recorder takes the smallest distance between two
+  // agents of each step from the loop's health check instead of computing it again.
+  const StepLoop* running = nullptr;  // set before the loop runs
+  StepLoop loop(
+      scenario, [&](nlohmann::json line, double t) { recorder.event(std::move(line), t); },
+      {[&](long step, double t, const WorldState& state) {
+         recorder.observe(step, t, state, step == steps, running->min_distance());
+         return observer ? observer(step, t, state) : true;
+       },
+       nullptr, nullptr});
+  running = &loop;
+  ControllerCommands controllers(scenario, loop);
+  run_loop(loop, controllers);
+  const SimulationResult result = loop.finish();
+  if (result.diverged) {
+    recorder.observe(result.steps, result.steps * scenario.dt, result.final_state, true);
+    recorder.event({{"event", "diverged"}, {"step", result.steps}}, result.steps * scenario.dt);
+  }
+  recorder.event({{"event", "end"}, {"steps", result.steps}}, result.steps * scenario.dt);
+  nlohmann::json extra = {{"diverged", result.diverged}};
+  if (!result.faults.is_null()) extra["faults"] = result.faults;
+  RecordedSimulation recorded;
+  recorded.summary = recorder.finish(result.final_state, result.steps, extra);
+  recorded.diverged = result.diverged;
+  return recorded;
 }
 
 }  // namespace sextant

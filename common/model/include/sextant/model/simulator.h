@@ -2,6 +2,7 @@
 // The in-process reference simulator: N AgentControllers feeding the step loop by function
 // calls. `sextant sim` runs it; the distributed runtime runs the same StepLoop.
 
+#include <string>
 #include <vector>
 
 #include "sextant/model/step_loop.h"
@@ -35,5 +36,19 @@ class ControllerCommands : public CommandSource {
 /// InputError for faults with the rk4 integrator (check_faults_supported).
 SimulationResult simulate(const Scenario& scenario, const StepObserver& observer,
                           const FaultEventSink& events = nullptr);
+
+/// A simulation recorded into a run directory.
+struct RecordedSimulation {
+  nlohmann::json summary;  // summary.json's content
+  bool diverged = false;
+};
+
+/// The reference run of `sextant sim` (and of `campaign`'s variants and the Python module's
+/// simulate): simulate() recorded into `out` by a RunRecorder in mode "sim" (trajectory.csv,
+/// errors.csv, events.jsonl, summary.json). `observer` (may be empty) is told of every step
+/// after the recorder (progress lines); returning false stops the run there, recorded so far.
+/// Throws InputError for faults with the rk4 integrator or an `out` that cannot be written.
+RecordedSimulation record_simulation(const Scenario& scenario, const std::string& out,
+                                     const StepObserver& observer = nullptr);
 
 }  // namespace sextant
