@@ -10,36 +10,16 @@ almost global bearing-only formation stabilization", IEEE TAC 61(5), 2016.
 
     sextant run SCENARIO --agent-program examples/python_law/frameless_law.py
 
-runs it as every agent (docs/python.md). The sums are written term by term in the order the C++
-law (common/model/src/control.cpp) adds them, element-wise in numpy (no BLAS call, whose
-fused multiply-adds would round differently), so that a lockstep run with this program equals
-one with sextant-agent: tests/python/test_python_law.py checks that.
+runs it as every agent (docs/python.md). Every neighbour of a round is computed at
+once (the round's stacked arrays), and each sum is added term by term in the order the C++ law
+(common/model/src/control.cpp) adds it, element-wise (no BLAS call, whose fused multiply-adds
+would round differently), so that a lockstep run with this program equals one with
+sextant-agent bit for bit: tests/python/test_python_law.py checks that.
 """
 import numpy as np
 
 import sextant
 import sextant.agent
-
-
-def times(R, x):
-    """R x as the C++ law evaluates it: the columns of R weighted by x, added in order."""
-    y = R[:, 0] * x[0]
-    for c in range(1, len(x)):
-        y = y + R[:, c] * x[c]
-    return y
-
-
-def dot(a, b):
-    """a . b added in index order."""
-    s = a[0] * b[0]
-    for k in range(1, len(a)):
-        s = s + a[k] * b[k]
-    return s
-
-
-def project(g, y):
-    """P(g) y = y - g (g . y / |g|^2), the bearing's orthogonal projection (Zhao & Zelazo (2))."""
-    return y - g * (dot(g, y) / dot(g, g))
 
 
 def vee(W):
@@ -58,18 +38,35 @@ class FramelessLaw(sextant.agent.Controller):
         self.d = spec.dimension
         self.k = spec.gains.position
         self.k_w = spec.gains.orientation
-        self.g_star = {t.neighbour: np.array(t.g_star) for t in spec.targets}
+        self.neighbours = [t.neighbour for t in spec.targets]
+        self.row = {j: r for r, j in enumerate(self.neighbours)}
+        self.G_star = np.array([t.g_star for t in spec.targets])  # row r: g*_ij of target r
 
     def command(self, round):
-        v = np.zeros(self.d)
-        W = np.zeros((self.d, self.d))
-        for m in round.measurements:
-            g_star = self.g_star.get(m.neighbour)
-            if g_star is None:
-                continue  # the agent library rejects such rounds before they reach the law
-            R = m.R_B_Bj
-            v = v - project(m.g_B, g_star + times(R, g_star))  # (19a)
-            W = W - (R.T - R)                                   # (19b)
+        # Every neighbour's numbers of the round at once: row j of g (k x d) and R (k x d x d)
+        # is measurements[j] (round.g_B, round.R_B_Bj).
+        neighbours = round.neighbours.tolist()
+        G_star = (self.G_star if neighbours == self.neighbours
+                  else self.G_star[[self.row[j] for j in neighbours]])
+        g, R = round.g_B, round.R_B_Bj
+        d = self.d
+        # y = (I + Q_i^T Q_j) g*_ij, the product's columns added in order.
+        Rg = R[:, :, 0] * G_star[:, 0:1]
+        for c in range(1, d):
+            Rg = Rg + R[:, :, c] * G_star[:, c:c + 1]
+        y = G_star + Rg
+        # P(g) y = y - g (g . y / |g|^2), the dot products added in index order.
+        gy, gg = g[:, 0] * y[:, 0], g[:, 0] * g[:, 0]
+        for c in range(1, d):
+            gy = gy + g[:, c] * y[:, c]
+            gg = gg + g[:, c] * g[:, c]
+        P_y = y - g * (gy / gg)[:, None]
+        # The sums over neighbours, in the order of the round.
+        S = R.transpose(0, 2, 1) - R  # Q_j^T Q_i - Q_i^T Q_j per neighbour
+        v, W = np.zeros(d), np.zeros((d, d))
+        for j in range(len(neighbours)):
+            v = v - P_y[j]  # (19a)
+            W = W - S[j]    # (19b)
         return self.k * v, vee(W) * self.k_w
 
 

@@ -3,6 +3,7 @@
 // Python controller is a Controller whose command() calls the Python one. Everything else (the
 // command line, the DDS participant, validation, status, liveliness) is the agent library's.
 #include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
 #include <memory>
@@ -53,6 +54,13 @@ class PythonController : public agent::Controller {
 
   Twist command(const SensingRound& round) override {
     py::gil_scoped_acquire gil;
+    // The middleware's receive thread keeps its Python thread state from round to round
+    // (made once, not at every round).
+    thread_local bool kept = false;
+    if (!kept) {
+      gil.inc_ref();
+      kept = true;
+    }
     try {
       const py::object answer = controller_.attr("command")(py::cast(round));
       Twist twist;
@@ -109,6 +117,43 @@ void bind_agent(py::module_& m) {
       .def_readonly("stage", &SensingRound::stage)
       .def_readonly("t", &SensingRound::t)
       .def_readonly("measurements", &SensingRound::measurements)
+      .def_property_readonly(
+          "neighbours",
+          [](const SensingRound& r) {
+            py::array_t<long> out(static_cast<py::ssize_t>(r.measurements.size()));
+            auto o = out.mutable_unchecked<1>();
+            for (size_t k = 0; k < r.measurements.size(); ++k) o(k) = r.measurements[k].neighbour;
+            return out;
+          },
+          "(k,) array: the neighbours sensed this round, in the order of measurements")
+      .def_property_readonly(
+          "g_B",
+          [](const SensingRound& r) {
+            const py::ssize_t k = static_cast<py::ssize_t>(r.measurements.size());
+            const py::ssize_t d = k ? r.measurements[0].g_B.size() : 0;
+            py::array_t<double> out({k, d});
+            auto o = out.mutable_unchecked<2>();
+            for (py::ssize_t j = 0; j < k; ++j) {
+              for (py::ssize_t a = 0; a < d; ++a) o(j, a) = r.measurements[j].g_B(a);
+            }
+            return out;
+          },
+          "(k, d) array: row j is measurements[j].g_B")
+      .def_property_readonly(
+          "R_B_Bj",
+          [](const SensingRound& r) {
+            const py::ssize_t k = static_cast<py::ssize_t>(r.measurements.size());
+            const py::ssize_t d = k ? r.measurements[0].g_B.size() : 0;
+            py::array_t<double> out({k, d, d});
+            auto o = out.mutable_unchecked<3>();
+            for (py::ssize_t j = 0; j < k; ++j) {
+              for (py::ssize_t a = 0; a < d; ++a) {
+                for (py::ssize_t b = 0; b < d; ++b) o(j, a, b) = r.measurements[j].R_B_Bj(a, b);
+              }
+            }
+            return out;
+          },
+          "(k, d, d) array: [j] is measurements[j].R_B_Bj")
       .def_property_readonly(
           "R_W_B",
           [](const SensingRound& r) -> py::object {
