@@ -115,8 +115,9 @@ def load_scenario(source, name="<dict>"):
             text = json.dumps(source)
         except (TypeError, ValueError) as error:
             raise InputError(f"{name}: not a scenario: {error}") from None
-        anchor = name if os.path.isabs(name) else os.path.join(os.getcwd(), name)
-        return _sextant.parse_scenario_text(text, anchor)
+        # `name` names it in messages; a relative formation path is taken from the directory
+        # of `name` (the working directory for "<dict>").
+        return _sextant.parse_scenario_text(text, os.fspath(name))
     return _sextant.load_scenario(os.fspath(source))
 
 
