@@ -41,6 +41,14 @@ if(SEXTANT_BUILD_DDS AND TARGET sextant::agent)
   set_tests_properties(agent.sdk_headers PROPERTIES LABELS unit)
 endif()
 
+# The project's files cite only the repository's own files (no design or style file beside the
+# checkout; every docs/*.md named exists).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME docs.citations
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/unit/docs_citations_test.py
+    ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs.citations PROPERTIES LABELS unit)
+
 # Tests that run the `sextant` binary (bad input, outputs contract, gallery).
 file(GLOB SEXTANT_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cpp)
 foreach(source ${SEXTANT_CLI_TESTS})
@@ -153,8 +161,9 @@ if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
   # 60-62. They install the whole build tree (cmake --install, cpack), which writes the build
   # tree's install manifest: one at a time. relocatable exits 77 (skipped) where a mount
   # namespace cannot hide the source and build trees.
+  # install.python: `import sextant` and a Python law from a moved prefix; domain 89.
   set(domain 60)
-  foreach(case relocatable custom_law deb)
+  foreach(case relocatable custom_law deb python)
     add_test(NAME install.${case}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.py ${case}
         --source-dir ${PROJECT_SOURCE_DIR} --build-dir ${PROJECT_BINARY_DIR}
@@ -162,6 +171,9 @@ if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
     set_tests_properties(install.${case} PROPERTIES LABELS "install" TIMEOUT 600
       RESOURCE_LOCK sextant_install SKIP_RETURN_CODE 77)
     math(EXPR domain "${domain} + 1")
+    if(domain EQUAL 63)
+      set(domain 89)
+    endif()
   endforeach()
 endif()
 

@@ -1,5 +1,5 @@
 // `sextant analyze FILE [--json] [--plot OUT [--format png|svg]] [--quiet]`: rigidity of a
-// formation file (DESIGN.md contract): Zhao & Zelazo's rank tests, Tron et al.'s rigid
+// formation file (docs/scenarios.md): Zhao & Zelazo's rank tests, Tron et al.'s rigid
 // components and edges to add. Large frameworks get stage lines with the elapsed time (the
 // analysis is one computation of unknown length, so there is no remaining time to estimate).
 #include <spdlog/spdlog.h>
@@ -93,7 +93,7 @@ void add_analyze(CLI::App& app, Context& context) {
   cmd->add_option("file", options->file, "Formation file (YAML: dimension, positions | "
                                          "bearings, edges)")->required();
   cmd->add_flag("--json", options->json,
-                "Print the JSON object of the DESIGN.md contract (and any stage lines as JSON "
+                "Print the JSON object of docs/rigidity.md (and any stage lines as JSON "
                 "on stderr: docs/cli.md)");
   cmd->add_option("--plot", options->plot,
                   "Draw the framework (components in colours, suggested edges dashed) to OUT");

@@ -1,7 +1,7 @@
 // `sextant run SCENARIO --out DIR`: the distributed run. Starts sextant-world and one
 // sextant-agent per agent (fork/exec, binaries next to this one), supervises them, and stops
 // everything in order at the end, on error and on Ctrl-C: no orphan processes, no SHM files
-// of the run left in /dev/shm. The outputs are those of `sim` (DESIGN.md contract).
+// of the run left in /dev/shm. The outputs are those of `sim` (docs/scenarios.md, "Outputs").
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Draws DIR/run.png (or run.svg) from a run's trajectory.csv, errors.csv and summary.json (the
-DESIGN.md contract): initial and final formation with the sensing graph, trajectories, and
+"""Draws DIR/run.png (or run.svg) from a run's trajectory.csv, errors.csv and summary.json (docs/scenarios.md,
+"Outputs"): initial and final formation with the sensing graph, trajectories, and
 errors over time.
 
 usage: plot_run.py DIR [SCENARIO] [--format png|svg]

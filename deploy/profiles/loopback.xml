@@ -3,7 +3,7 @@
   Sextant default participant profile: everything confined to this host's loopback.
   Builtin transports are disabled; user data goes over shared memory, discovery over UDPv4
   restricted to 127.0.0.1, never multicast. Every participant started by tests, benchmarks and
-  default runs uses this profile (DESIGN.md, network rule). Selected by name `sextant_loopback`.
+  default runs uses this profile (docs/architecture.md, "Conventions"). Selected by name `sextant_loopback`.
 
   The participant id is set by the code from the agent id (world 0, agent i -> i + 1), so that
   no port probing is needed when many processes start at once. maxInitialPeersRange bounds the

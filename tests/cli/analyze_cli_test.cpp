@@ -1,4 +1,4 @@
-// `sextant analyze FILE [--json] [--plot OUT]` end to end: the JSON contract of DESIGN.md on
+// `sextant analyze FILE [--json] [--plot OUT]` end to end: the JSON object of docs/rigidity.md on
 // the paper's formations, exit 0 whether rigid or not, exit 2 naming the field on bad input,
 // the plot (PNG and SVG: a colour per rigid component, suggested edges dashed), the stage
 // lines, and the launch gate's report.

@@ -1,5 +1,5 @@
 // `sextant sim` end to end: every gallery scenario converges and writes the four outputs of
-// the DESIGN.md contract; the CSV reads back to the in-process reference bit for bit; bad input
+// docs/scenarios.md; the CSV reads back to the in-process reference bit for bit; bad input
 // exits 2 naming the field; a flexible target is refused unless --allow-flexible; --quiet,
 // --json progress and the SVG picture (docs/cli.md).
 #include <gtest/gtest.h>

@@ -178,6 +178,14 @@ def case_custom_law(args, tmp):
     return 0
 
 
+def case_python(args, tmp):
+    prefix = install_moved(args, tmp)
+    law = os.path.join(tmp, "frameless_law.py")
+    shutil.copy2(os.path.join(args.source_dir, "examples", "python_law", "frameless_law.py"), law)
+    hidden = run_from_prefix(args, tmp, "python", prefix, ["--law", law])
+    return 0 if hidden else SKIPPED
+
+
 def deb_field(deb, field):
     return subprocess.run(["dpkg-deb", "-f", deb, field], stdout=subprocess.PIPE,
                           text=True, check=True).stdout.strip()
@@ -343,7 +351,8 @@ def case_deb(args, tmp):
     return 0
 
 
-CASES = {"relocatable": case_relocatable, "custom_law": case_custom_law, "deb": case_deb}
+CASES = {"relocatable": case_relocatable, "custom_law": case_custom_law, "deb": case_deb,
+         "python": case_python}
 
 
 def main():

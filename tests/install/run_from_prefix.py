@@ -6,7 +6,7 @@ mount namespace in which the source and the build tree are hidden under empty tm
 whatever works here works from the installed prefix alone. Standard library only.
 
 usage: run_from_prefix.py CASE --prefix P --work DIR --domain D [--hidden DIR...]
-                          [--example DIR --cmake CMAKE]
+                          [--example DIR --cmake CMAKE] [--law PROGRAM]
 """
 import argparse
 import json
@@ -151,7 +151,46 @@ def case_custom_law(args):
     check("frameless" in log, "agent 0's log should say which law it implements:\n" + log)
 
 
-CASES = {"relocatable": case_relocatable, "custom_law": case_custom_law}
+PYTHON_CHECK = """
+import json, os, sys
+import sextant
+prefix = sys.argv[1]
+inside = lambda path: os.path.commonpath([os.path.realpath(path), prefix]) == prefix
+assert inside(sextant.__file__), sextant.__file__
+assert inside(sextant.data_dir()), sextant.data_dir()
+scenario = os.path.join(sextant.data_dir(), "scenarios", "fig11_frameless_2d.yaml")
+run = sextant.simulate(sextant.load_scenario(scenario))
+assert run.converged, run.summary
+distributed = sextant.read_run(sys.argv[2])
+assert distributed.summary["mode"] == "lockstep", distributed.summary
+assert distributed.positions.tobytes() == run.positions.tobytes(), "run != simulate"
+assert distributed.attitudes.tobytes() == run.attitudes.tobytes(), "run != simulate"
+print(json.dumps({"module": sextant.__file__, "rows": len(run.t)}))
+"""
+
+
+def case_python(args):
+    """`import sextant` from the moved prefix (PYTHONPATH=P/lib/python3/dist-packages, Debian's
+    python3): the package and its data found inside it; a lockstep run whose every agent is the
+    Python law (examples/python_law, copied out) equals the module's in-process simulate."""
+    sextant = os.path.join(args.prefix, "bin", "sextant")
+    data = os.path.join(args.prefix, "share", "sextant")
+    scenario = os.path.join(data, "scenarios", "fig11_frameless_2d.yaml")
+    env = {k: v for k, v in os.environ.items() if k not in ("SEXTANT_DATA_DIR", "PYTHONPATH")}
+    env["PYTHONPATH"] = os.path.join(args.prefix, "lib", "python3", "dist-packages")
+    run(["/usr/bin/python3", "-c", "import sextant"], env=env)
+    out = os.path.join(args.work, "python-law")
+    run([sextant, "run", scenario, "--out", out, "--no-plot", "--quiet", "--domain",
+         str(args.domain), "--agent-program", args.law], env=env)
+    with open(os.path.join(out, "logs", "agent-0.log")) as f:
+        log = f.read()
+    check(os.path.basename(args.law) + ": law in Python" in log,
+          "agent 0 was not the Python law:\n" + log)
+    print(run(["/usr/bin/python3", "-c", PYTHON_CHECK, os.path.realpath(args.prefix), out],
+              env=env))
+
+
+CASES = {"relocatable": case_relocatable, "custom_law": case_custom_law, "python": case_python}
 
 
 def main():
@@ -163,6 +202,7 @@ def main():
     parser.add_argument("--hidden", nargs="*", default=[])
     parser.add_argument("--example")
     parser.add_argument("--cmake")
+    parser.add_argument("--law")
     args = parser.parse_args()
     os.environ["SEXTANT_DOMAIN"] = str(args.domain)
     try:

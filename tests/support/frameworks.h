@@ -1,6 +1,6 @@
 #pragma once
 // Shared by the tests: seeded random frameworks, graphs and rotations (a local
-// std::mt19937_64 is always passed in; STYLE.md practice 4), the formation files of
+// std::mt19937_64 is always passed in; docs/architecture.md, "Conventions"), the formation files of
 // deploy/formations, and scenarios and controllers built in code.
 
 #include <Eigen/Core>
@@ -178,7 +178,7 @@ inline Formation random_henneberg_framework(std::mt19937_64& rng, int n, double 
   return f;
 }
 
-/// The formation file (DESIGN.md contract) of a formation given by positions, every number
+/// The formation file (docs/scenarios.md) of a formation given by positions, every number
 /// with 17 significant digits so that it reads back to the same doubles.
 inline std::string formation_yaml(const Formation& f) { return formation_text(f); }
 

@@ -31,7 +31,7 @@ using std::chrono::milliseconds;
 /// How often the launcher looks at its children when nothing else wakes it.
 constexpr milliseconds kSuperviseTick{20};
 /// Pause between two agents' starts: a discovery storm of many participants at once has hit
-/// an internal assert of Fast DDS 2.9 (DESIGN.md); longer above kStaggerAbove agents.
+/// an internal assert of Fast DDS 2.9 (docs/reliability.md); longer above kStaggerAbove agents.
 constexpr milliseconds kStagger{5};
 constexpr milliseconds kStaggerLarge{20};
 constexpr int kStaggerAbove = 16;

@@ -1,4 +1,4 @@
-// Scenario and formation files (DESIGN.md contracts): the gallery parses and describes what
+// Scenario and formation files (docs/scenarios.md): the gallery parses and describes what
 // the paper's captions say; every bad file is an InputError naming the file and the field; a
 // field left out takes the default of its struct, which is the one docs/scenarios.md states;
 // each fault kind parses to its own type.

@@ -1,4 +1,4 @@
-// What `sextant analyze --json` prints of a rigidity report (DESIGN.md contract, extended
+// What `sextant analyze --json` prints of a rigidity report (docs/rigidity.md, extended
 // compatibly): lambda_{d+2} of Thm 11 is positive beside "rigid", 0 beside "not rigid", and
 // null with the reason when it could not be resolved, never 0 beside "rigid".
 #include "sextant/rigidity/framework_analysis.h"

@@ -12,7 +12,7 @@ class App;
 
 namespace sextant::app {
 
-/// Exit codes of every program (DESIGN.md): 0 done, 1 the run itself failed, 2 bad input.
+/// Exit codes of every program (docs/architecture.md, "Conventions"): 0 done, 1 the run itself failed, 2 bad input.
 constexpr int kExitDone = 0;
 constexpr int kExitFailed = 1;
 constexpr int kExitBadInput = 2;

@@ -1,5 +1,5 @@
 #pragma once
-// Errors of the three levels of STYLE.md: bad input (InputError, exit 2), programmer errors
+// The three kinds of error (docs/architecture.md, "Conventions"): bad input (InputError, exit 2), programmer errors
 // (SEXTANT_DEMAND, abort), and non-convergence (a result, never an exception).
 
 #include <stdexcept>

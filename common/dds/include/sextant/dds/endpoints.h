@@ -1,7 +1,8 @@
 #pragma once
 // Typed readers and writers over a Participant. A reader hands every valid sample to a
 // callback on the middleware's receive thread (listener callbacks: the lowest latency here,
-// about 80 us round trip on SHM vs about 130 us with waitsets; DESIGN.md).
+// about 80 us round trip on SHM vs about 130 us with waitsets, measured when the runtime was
+// first written).
 
 #include <fastdds/dds/core/status/LivelinessChangedStatus.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>

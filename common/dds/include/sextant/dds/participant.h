@@ -1,5 +1,5 @@
 #pragma once
-// Participants created from the XML profiles of deploy/profiles/ (DESIGN.md network rule: the
+// Participants created from the XML profiles of deploy/profiles/ (docs/architecture.md, "Conventions", the network rule: the
 // default profile confines everything to loopback). Entity creation failures throw; Fast DDS
 // return codes are converted here, at the boundary.
 

@@ -1,5 +1,5 @@
 #pragma once
-// Formation and scenario files (DESIGN.md contracts), parsed with yaml-cpp and validated
+// Formation and scenario files (docs/scenarios.md), parsed with yaml-cpp and validated
 // completely. Every violation throws InputError naming the file, the field and the value.
 
 #include <string>

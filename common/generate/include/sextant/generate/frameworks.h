@@ -1,7 +1,7 @@
 #pragma once
 // Generated target formations for runs and analyses at scale (`sextant generate`): random
 // rigid frameworks grown by Henneberg steps, lattices braced by diagonals, and rigid clusters
-// joined rigidly. Every generator takes its seeded RNG explicitly (STYLE.md practice 4), so a
+// joined rigidly. Every generator takes its seeded RNG explicitly (docs/architecture.md, "Conventions"), so a
 // seed gives the same framework on every machine with the same standard library.
 
 #include <random>

@@ -1,7 +1,7 @@
 #pragma once
 // Geometry of bearings and attitudes (Zhao & Zelazo Sec. II and IV).
 //
-// Frame convention (docs/frames.md): R_W_B maps body-frame coordinates to world coordinates,
+// Frame convention (docs/architecture.md, "Frames and names"): R_W_B maps body-frame coordinates to world coordinates,
 // v_W = R_W_B * v_B. Agent i's attitude Q_i of the paper is R_W_Bi.
 
 #include <Eigen/Core>

@@ -1,5 +1,5 @@
 #pragma once
-// Run outputs (DESIGN.md contract): trajectory.csv, summary.json, events.jsonl, plus
+// Run outputs (docs/scenarios.md, "Outputs"): trajectory.csv, summary.json, events.jsonl, plus
 // errors.csv (t, bearing_error, sync_error at each recorded step). The picture is drawn from
 // these files by the coordinator (coordinator/plot_run.py).
 

@@ -1,5 +1,5 @@
 #pragma once
-// The model of a run: the target formation and how it is run (DESIGN.md scenario contract).
+// The model of a run: the target formation and how it is run (docs/scenarios.md).
 // The files are read by sextant/formats/scenario_file.h.
 
 #include <array>

@@ -44,7 +44,7 @@ FrameworkAnalysis analyze_framework(const Graph& graph,
                                     const Eigen::Ref<const Bearings>& bearings,
                                     const AnalysisOptions& options = {});
 
-/// The JSON contract of DESIGN.md (`sextant analyze --json`), plus compatible extras.
+/// The JSON object of `sextant analyze --json` (docs/rigidity.md), plus compatible extras.
 /// `rigidity_eigenvalue` is lambda_{d+2} (Thm 11): positive when rigid, 0 when not, and null
 /// beside "rigid" only when it could not be resolved, with `rigidity_eigenvalue_unresolved`
 /// saying why.
