@@ -11,7 +11,7 @@ target_include_directories(sextant_cli_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(sextant_cli_commands PUBLIC sextant::core sextant::app sextant::launcher
   CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json PRIVATE yaml-cpp)
 if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
-  target_link_libraries(sextant_cli_commands PUBLIC sextant::dds)
+  target_link_libraries(sextant_cli_commands PUBLIC sextant::dds sextant::plan)
   target_compile_definitions(sextant_cli_commands PUBLIC SEXTANT_HAVE_DDS=1)
 endif()
 

@@ -5,13 +5,11 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
-#include <random>
 #include <string>
 
 #include "cli.h"
@@ -27,6 +25,7 @@
 #include "sextant/dds/convert.h"
 #include "sextant/dds/participant.h"
 #include "sextant/dds/security.h"
+#include "sextant/plan/run_plan.h"
 
 namespace sextant::cli {
 
@@ -42,8 +41,7 @@ struct RunOptions : RunOutputOptions, ProcessOptions {
   double start_timeout_s = 0.0;  // 0: default_start_timeout_s(agents)
   bool record_commands = false;
   bool kill_processes = false;  // scripted kills end the agent's process (realtime only)
-  launcher::Scheduling resolved;  // what the world and the agents are started with
-  std::string agent_program;      // --agent-program: every agent's process (absolute path)
+  std::string agent_program;      // --agent-program: every agent's process
   CLI::Option* secure = nullptr;  // --secure [DIR]: given at all (count), and its DIR
   std::string security_dir;       // empty with --secure: the run makes its own set
   bool keep_credentials = false;
@@ -51,43 +49,6 @@ struct RunOptions : RunOutputOptions, ProcessOptions {
   std::string discovery_address;   // --discovery-address: where the world's server listens
   std::string topics = "auto";     // --topics: auto, shared, per-agent
 };
-
-/// Above this many agents `run --discovery auto` (the default) discovers through the world's
-/// discovery server instead of SIMPLE (docs/runtime.md, "Discovery"; docs/performance.md).
-constexpr int kDiscoveryServerAbove = 32;
-
-/// What a run of `agents` processes needs on this kind of machine (2 cores): they start one
-/// after the other, and until all are matched a busy process answers late. Above
-/// kLongLeaseAbove agents every participant's lease grows with n (3 s for 64, 16 s for 256), so
-/// that no participant is dropped while all start (a crash is still seen within the agents'
-/// own 1 s liveliness); the default start-up timeout is 60 s, or one second per agent above.
-constexpr int kLongLeaseAbove = 64;
-double participant_lease_s(int agents) {
-  return agents > kLongLeaseAbove ? agents / 16.0 : 0.0;  // 0: the profile's
-}
-double default_start_timeout_s(int agents) { return std::max(60.0, 1.0 * agents); }
-
-bool use_discovery_server(const RunOptions& options, int agents) {
-  return options.discovery == "server" ||
-         (options.discovery == "auto" && agents > kDiscoveryServerAbove);
-}
-
-/// `run --topics auto` (the default) gives every agent its own command, status and spec topic
-/// when the run discovers through the world's server, and keeps the shared topics with SIMPLE.
-/// The shared spec topic is keyed and transient local: every agent that matches the world's
-/// spec writer is sent all n specs and keeps one (n^2 samples at start-up); per agent each spec
-/// goes once to its reader, and the server passes an agent only its own topics' endpoints: 128
-/// agents matched in 14.8 s instead of 26.0 s. Under SIMPLE discovery every participant is
-/// told of all the world's endpoints, 4n of them per agent then instead of n + 3: 64 agents
-/// took 17.7 s, against 6.0 s with the server (docs/runtime.md, "Topics"; docs/performance.md).
-bool use_per_agent_topics(const RunOptions& options, int agents) {
-  if (options.topics == "shared" && options.secure->count() > 0) {
-    throw InputError("--topics shared: a secure run has a topic per agent (its permissions "
-                     "name topics, not keys); give --topics per-agent or auto");
-  }
-  return options.topics == "per-agent" || options.secure->count() > 0 ||
-         (options.topics == "auto" && use_discovery_server(options, agents));
-}
 
 /// The credentials of a secure run: a set given by --secure DIR (checked for every process's
 /// identity before anything starts), or one made for this run alone in a private directory
@@ -139,115 +100,6 @@ class RunCredentials {
   bool keep_ = false;
 };
 
-/// The absolute path of an executable agent program; InputError naming it otherwise.
-std::string checked_agent_program(const std::string& path) {
-  std::error_code error;
-  const std::filesystem::path absolute = std::filesystem::absolute(path, error);
-  if (error || !std::filesystem::is_regular_file(absolute) ||
-      ::access(absolute.c_str(), X_OK) != 0) {
-    throw InputError("--agent-program " + path + ": not an executable file");
-  }
-  return absolute.string();
-}
-
-/// --rt-priority P > 0 (when permitted) wins; else --scheduling, where auto is batch in
-/// lockstep (the world's fan-out of sensing writes is not preempted by the agents it wakes:
-/// docs/performance.md) and normal in realtime (agents keep their wake-up latency).
-launcher::Scheduling resolve_scheduling(const RunOptions& options, Mode mode) {
-  launcher::Scheduling s;
-  if (options.rt_priority > 0) {
-    s.policy = launcher::Scheduling::Policy::kRoundRobin;
-    s.priority = options.rt_priority;
-  } else if (options.scheduling == "batch" ||
-             (options.scheduling == "auto" && mode == Mode::kLockstep)) {
-    s.policy = launcher::Scheduling::Policy::kBatch;
-  }
-  return s;
-}
-
-std::uint64_t new_run_id() {
-  std::random_device device;
-  const std::uint64_t id = (static_cast<std::uint64_t>(device()) << 32) ^ device();
-  return id == 0 ? 1 : id;
-}
-
-std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
-/// The processes of one run: the world and one agent each, on `domain`, outputs into `out`.
-launcher::RunPlan plan_run(const RunOptions& options, const Scenario& scenario, int domain,
-                           const std::string& out, const std::string& security_dir) {
-  const std::uint64_t run = new_run_id();
-  std::vector<std::string> common = {"--domain", std::to_string(domain), "--run-id",
-                                     std::to_string(run)};
-  // The profile file resolved here goes to every process: an agent program built elsewhere
-  // (--agent-program) has no data directory beside it (docs/extending.md).
-  common.insert(common.end(),
-                {"--profile-file", options.profile_file.empty() ? dds::default_profile_file()
-                                                                : options.profile_file});
-  if (!options.profile.empty()) common.insert(common.end(), {"--profile", options.profile});
-  // Each process takes its own identity of the set from its role (world, agent-<i>).
-  if (!security_dir.empty()) common.insert(common.end(), {"--secure", security_dir});
-  if (use_per_agent_topics(options, scenario.agents())) {
-    common.insert(common.end(), {"--topics", "per-agent"});
-  }
-  if (const double lease = participant_lease_s(scenario.agents()); lease > 0.0) {
-    common.insert(common.end(), {"--participant-lease", std::to_string(lease)});
-  }
-
-  launcher::RunPlan plan;
-  plan.domain = domain;
-  plan.shm.max_participant_id = dds::agent_participant_id(scenario.agents() - 1);
-  plan.scheduling = options.resolved;
-  plan.kill_processes = options.kill_processes;
-  plan.quiet = options.quiet;
-  plan.logs = out + "/logs";
-  std::filesystem::create_directories(plan.logs);
-  plan.world = {app::sibling_executable("sextant-world").string(), options.scenario, "--out", out,
-                "--launch-time-ns", std::to_string(now_ns()), "--start-timeout",
-                std::to_string(options.start_timeout_s > 0.0
-                                   ? options.start_timeout_s
-                                   : default_start_timeout_s(scenario.agents()))};
-  plan.world.insert(plan.world.end(), common.begin(), common.end());
-  // Discovery only where there is traffic: the world announces itself to the run's ids
-  // (world 0, agents 1..n), an agent to the world's alone, so agents never discover each
-  // other (they share no topic: n^2 participant and endpoint exchanges saved at start-up).
-  // Observers with automatic ids announce to all and are answered by everyone they reach.
-  plan.world.insert(plan.world.end(),
-                    {"--max-peer-id", std::to_string(dds::agent_participant_id(scenario.agents() - 1))});
-  // Or no SIMPLE discovery at all: the world is the run's discovery server, every agent its
-  // client, and the server passes each agent only the world's endpoints that match its own.
-  const bool server = use_discovery_server(options, scenario.agents());
-  std::vector<std::string> address;
-  if (!options.discovery_address.empty()) address = {"--discovery-address", options.discovery_address};
-  if (server) {
-    plan.shm.pool_prefixes.push_back(dds::discovery_server_prefix(domain));
-    plan.world.insert(plan.world.end(), {"--discovery", "server"});
-    plan.world.insert(plan.world.end(), address.begin(), address.end());
-  }
-  if (!options.mode.empty()) plan.world.insert(plan.world.end(), {"--mode", options.mode});
-  if (options.quiet) plan.world.push_back("--quiet");
-  if (options.json) plan.world.push_back("--json");
-  if (options.record_commands) plan.world.push_back("--record-commands");
-  const std::string agent_binary = options.agent_program.empty()
-                                       ? app::sibling_executable("sextant-agent").string()
-                                       : options.agent_program;
-  for (int i = 0; i < scenario.agents(); ++i) {
-    std::vector<std::string> args = {agent_binary, "--agent", std::to_string(i)};
-    args.insert(args.end(), common.begin(), common.end());
-    args.insert(args.end(), {"--max-peer-id", std::to_string(dds::kWorldParticipantId)});
-    if (server) {
-      args.insert(args.end(), {"--discovery", "client"});
-      args.insert(args.end(), address.begin(), address.end());
-    }
-    plan.agents.push_back(std::move(args));
-  }
-  return plan;
-}
-
 }  // namespace
 
 void add_run(CLI::App& app, Context& context) {
@@ -278,7 +130,7 @@ void add_run(CLI::App& app, Context& context) {
                 "kill, a new process at the restart) instead of in the world; realtime only");
   add_scheduling_options(*run, *options, Command::kRun);
   run->add_option("--discovery", options->discovery,
-                  "auto (default: simple up to " + std::to_string(kDiscoveryServerAbove) +
+                  "auto (default: simple up to " + std::to_string(plan::kDiscoveryServerAbove) +
                       " agents, server above), simple, or server: the world is the run's "
                       "discovery server and the agents its clients (docs/runtime.md)")
       ->check(CLI::IsMember({"auto", "simple", "server"}));
@@ -299,43 +151,45 @@ void add_run(CLI::App& app, Context& context) {
   run->add_flag("--keep-credentials", options->keep_credentials,
                 "Keep the credentials `run --secure` made (it prints where)");
   run->callback([options, &context] {
-    Scenario scenario = load_scenario(options->scenario);
+    plan::RunRequest request;
+    request.scenario = options->scenario;
+    request.out = options->out.empty() ? default_out_dir(options->scenario, "run") : options->out;
+    if (!options->mode.empty()) request.mode = parse_mode(options->mode, "--mode");
+    request.domain = options->domain;
+    request.profile_file = options->profile_file;
+    request.profile = options->profile;
+    request.start_timeout_s = options->start_timeout_s;
+    request.record_commands = options->record_commands;
+    request.kill_processes = options->kill_processes;
+    request.quiet = options->quiet;
+    request.json = options->json;
+    request.scheduling = options->scheduling;
+    request.rt_priority = options->rt_priority;
+    request.agent_program = options->agent_program;
+    request.secure = options->secure->count() > 0;
+    request.discovery = options->discovery;
+    request.discovery_address = options->discovery_address;
+    request.topics = options->topics;
     if (options->rt_priority > 0 && !launcher::can_use_realtime_priority(options->rt_priority)) {
       spdlog::warn("--rt-priority {}: SCHED_RR is not permitted here (needs root, "
                    "CAP_SYS_NICE or RLIMIT_RTPRIO); running with --scheduling {}",
                    options->rt_priority, options->scheduling);
-      options->rt_priority = 0;
+      request.rt_permitted = false;
     }
-    if (!options->mode.empty()) {  // as sextant-world applies --mode
-      scenario.runtime.mode = parse_mode(options->mode, "--mode");
-    }
-    options->resolved = resolve_scheduling(*options, scenario.runtime.mode);
-    if (options->kill_processes && scenario.runtime.mode == Mode::kLockstep) {
-      throw InputError("--kill-processes needs runtime.mode realtime (or --mode realtime): in "
-                       "lockstep a kill acts in the world, so that the run equals `sim`");
-    }
-    if (!options->agent_program.empty()) {
-      options->agent_program = checked_agent_program(options->agent_program);
-    }
-    require_rigid_target(scenario.formation, options->allow_flexible);
-    warn_unless_assumption_2(scenario);
-    dds::require_fits_topics(scenario);
-    check_faults_supported(scenario);  // rk4 with faults: exit 2 before anything starts
-    use_per_agent_topics(*options, scenario.agents());  // --topics shared --secure: exit 2
-    const int domain = dds::resolve_domain(options->domain, scenario.runtime.domain);
-    dds::require_ports_fit(domain, dds::agent_participant_id(scenario.agents() - 1));
-    const std::string out =
-        options->out.empty() ? default_out_dir(options->scenario, "run") : options->out;
+    const plan::RunPlan planned = plan::resolve(request);  // every check of the request
+    require_rigid_target(planned.scenario.formation, options->allow_flexible);
+    warn_unless_assumption_2(planned.scenario);
+    const std::string& out = request.out;
     std::filesystem::create_directories(out);
     // A stale summary must not pass for this run's.
     std::filesystem::remove(out + "/summary.json");
-    if (options->keep_credentials && options->secure->count() == 0) {
+    if (options->keep_credentials && !request.secure) {
       throw InputError("--keep-credentials needs --secure");
     }
     std::optional<RunCredentials> credentials;
-    if (options->secure->count() > 0) credentials.emplace(*options, scenario.agents(), out);
+    if (request.secure) credentials.emplace(*options, planned.scenario.agents(), out);
     context.exit_code = launcher::supervise(
-        plan_run(*options, scenario, domain, out, credentials ? credentials->dir() : ""));
+        plan::processes(planned, request, credentials ? credentials->dir() : ""));
     if (!std::filesystem::exists(out + "/summary.json")) {
       std::cerr << "sextant: run failed: the world wrote no summary (see above)" << std::endl;
       context.exit_code = context.exit_code == 0 ? 1 : context.exit_code;

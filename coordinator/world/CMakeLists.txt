@@ -4,7 +4,7 @@ sextant_library(world INTERNAL PUBLIC sextant::dds sextant::launcher PRIVATE spd
 
 add_executable(sextant-world main.cpp)
 sextant_warnings(sextant-world)
-target_link_libraries(sextant-world PRIVATE sextant::world)
+target_link_libraries(sextant-world PRIVATE sextant::world sextant::plan)
 set_target_properties(sextant-world PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/coordinator)
 sextant_install_program(sextant-world)

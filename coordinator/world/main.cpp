@@ -6,7 +6,7 @@
 #include "sextant/app/progress.h"
 #include "sextant/base/error.h"
 #include "sextant/dds/options.h"
-#include "sextant/formats/scenario_file.h"
+#include "sextant/plan/run_plan.h"
 #include "sextant/world/dds_transport.h"
 #include "sextant/world/world_node.h"
 
@@ -44,9 +44,11 @@ int main(int argc, char** argv) {
     dds::apply_log_options(participant, "world");
     if (json) options.progress = app::ProgressFormat::kJson;
     const std::atomic<bool>& stop = app::stop_on_signals();
-    sextant::Scenario scenario = sextant::load_scenario(scenario_path);
-    if (!mode.empty()) scenario.runtime.mode = sextant::parse_mode(mode, "--mode");
-    participant.participant.domain = dds::resolve_domain(participant.domain, scenario.runtime.domain);
+    // `sextant run` gives the mode and the domain its plan resolved (sextant/plan/run_plan.h);
+    // started alone, the world resolves them as the plan would.
+    sextant::Scenario scenario = sextant::plan::world_scenario(
+        scenario_path, mode, participant.domain);
+    participant.participant.domain = scenario.runtime.domain;
     if (participant.participant.discovery == dds::Discovery::kClient) {
       throw sextant::InputError("--discovery client: the world is the run's discovery server "
                                 "(--discovery server) or discovers by simple");

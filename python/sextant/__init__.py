@@ -29,7 +29,7 @@ from . import _sextant  # noqa: E402
 from ._sextant import Formation, InputError, Scenario  # noqa: E402,F401
 
 __all__ = ["InputError", "Formation", "Scenario", "Analysis", "Run", "load_formation",
-           "formation", "analyze", "load_scenario", "simulate", "read_run", "data_dir",
+           "formation", "analyze", "load_scenario", "simulate", "read_run", "data_dir", "plan_run",
            "generate", "agent"]
 
 
@@ -201,6 +201,19 @@ def simulate(scenario, out=None):
     finally:
         if out is None:
             shutil.rmtree(directory, ignore_errors=True)
+
+
+def plan_run(scenario, out="", mode="", domain=None, agent_program="", secure=False,
+             discovery="auto", topics="auto", scheduling="auto", start_timeout_s=0.0):
+    """The plan `sextant run SCENARIO` makes with these options (the scenario, the options and
+    SEXTANT_DOMAIN resolved once, as the run resolves them): a dict of mode, domain, agents,
+    discovery, topics, participant_lease_s, start_timeout_s, scheduling, profile_file,
+    agent_program, run_id. Raises InputError where `sextant run` exits 2."""
+    if not _sextant.have_agent:
+        raise InputError("plan_run: this sextant was built without the DDS runtime")
+    return Record(_sextant.plan_run(os.fspath(scenario), os.fspath(out), mode, domain,
+                                    os.fspath(agent_program), secure, discovery, topics,
+                                    scheduling, start_timeout_s))
 
 
 from . import generate  # noqa: E402,F401

@@ -88,6 +88,7 @@ PYBIND11_MODULE(_sextant, m) {
   sextant::python::bind_runs(m);
 #ifdef SEXTANT_HAVE_DDS
   sextant::python::bind_agent(m);
+  sextant::python::bind_plan(m);
   m.attr("have_agent") = true;
 #else
   m.attr("have_agent") = false;

@@ -13,6 +13,7 @@ namespace sextant::python {
 void bind_formations(pybind11::module_& m);
 void bind_runs(pybind11::module_& m);
 void bind_agent(pybind11::module_& m);
+void bind_plan(pybind11::module_& m);
 
 /// Runs `work` with the GIL released; throws pybind11::error_already_set (KeyboardInterrupt)
 /// if a signal handler of Python's raised while `work` ran, as `interrupted` (called with the
