@@ -6,10 +6,10 @@
 set(SEXTANT_TEST_FOLDERS base geometry rigidity model formats generate app)
 set(SEXTANT_TEST_SRC_base ${PROJECT_SOURCE_DIR}/common/base/src)
 if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
-  list(APPEND SEXTANT_TEST_FOLDERS dds launcher world agent)
+  list(APPEND SEXTANT_TEST_FOLDERS dds launcher world agent plan)
 endif()
 foreach(concept IN LISTS SEXTANT_TEST_FOLDERS)
-  if(concept STREQUAL "launcher" OR concept STREQUAL "world")
+  if(concept STREQUAL "launcher" OR concept STREQUAL "world" OR concept STREQUAL "plan")
     set(src_dir ${PROJECT_SOURCE_DIR}/coordinator/${concept}/src)
     set(libs sextant::${concept})
   elseif(concept STREQUAL "dds")
@@ -40,6 +40,14 @@ if(SEXTANT_BUILD_DDS AND TARGET sextant::agent)
       "--include-dirs=$<TARGET_PROPERTY:sextant_agent,INTERFACE_INCLUDE_DIRECTORIES>")
   set_tests_properties(agent.sdk_headers PROPERTIES LABELS unit)
 endif()
+
+# The project's files cite only the repository's own files (no design or style file beside the
+# checkout; every docs/*.md named exists).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME docs.citations
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/unit/docs_citations_test.py
+    ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs.citations PROPERTIES LABELS unit)
 
 # Tests that run the `sextant` binary (bad input, outputs contract, gallery).
 file(GLOB SEXTANT_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cpp)
@@ -153,8 +161,9 @@ if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
   # 60-62. They install the whole build tree (cmake --install, cpack), which writes the build
   # tree's install manifest: one at a time. relocatable exits 77 (skipped) where a mount
   # namespace cannot hide the source and build trees.
+  # install.python: `import sextant` and a Python law from a moved prefix; domain 89.
   set(domain 60)
-  foreach(case relocatable custom_law deb)
+  foreach(case relocatable custom_law deb python)
     add_test(NAME install.${case}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.py ${case}
         --source-dir ${PROJECT_SOURCE_DIR} --build-dir ${PROJECT_BINARY_DIR}
@@ -162,7 +171,38 @@ if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
     set_tests_properties(install.${case} PROPERTIES LABELS "install" TIMEOUT 600
       RESOURCE_LOCK sextant_install SKIP_RETURN_CODE 77)
     math(EXPR domain "${domain} + 1")
+    if(domain EQUAL 63)
+      set(domain 89)
+    endif()
   endforeach()
+endif()
+
+# The Python module (docs/python.md): pytest with Debian's python3 (numpy, python3-pytest), the
+# package from the build tree. python.agent_law runs distributed runs with laws written in
+# Python (domain 88, under the DDS tests' lock).
+if(SEXTANT_BUILD_PYTHON AND TARGET _sextant)
+  set(python_env
+    "PYTHONPATH=${PROJECT_BINARY_DIR}/lib/python3/dist-packages"
+    "SEXTANT_CLI=$<TARGET_FILE:sextant>" "SEXTANT_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+    "PYTHONDONTWRITEBYTECODE=1")
+  set(python_cases analysis simulate bad_input interrupt)
+  if(SEXTANT_BUILD_DDS)
+    list(APPEND python_cases plan python_law)
+  endif()
+  foreach(case IN LISTS python_cases)
+    set(name python.${case})
+    if(case STREQUAL "python_law")
+      set(name python.agent_law)
+    endif()
+    add_test(NAME ${name}
+      COMMAND ${SEXTANT_PYTHON} -m pytest -q -p no:cacheprovider -rs
+        ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${case}.py
+        --basetemp=${CMAKE_CURRENT_BINARY_DIR}/python-${case})
+    set_tests_properties(${name} PROPERTIES ENVIRONMENT "${python_env}" LABELS python
+      TIMEOUT 300)
+  endforeach()
+  set_tests_properties(python.agent_law PROPERTIES LABELS "python;integration;dds"
+    ENVIRONMENT "${python_env};SEXTANT_TEST_DOMAIN=88" TIMEOUT 600)
 endif()
 
 # `sextant bench` is tested against a real benchmark program.
