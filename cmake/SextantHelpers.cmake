@@ -14,7 +14,7 @@ endfunction()
 # sextant_test(NAME SOURCES... [LIBS libs...] [LABELS labels...])
 # Builds tests/<dir>/<NAME>.cpp against GoogleTest and registers every TEST with ctest.
 function(sextant_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "RESOURCE_LOCK" "SOURCES;LIBS;LABELS" ${ARGN})
   if(NOT ARG_SOURCES)
     set(ARG_SOURCES ${name}.cpp)
   endif()
@@ -26,7 +26,13 @@ function(sextant_test name)
     SEXTANT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SEXTANT_BINARY_DIR="${PROJECT_BINARY_DIR}")
   include(GoogleTest)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+  # RESOURCE_LOCK: the test cases share something (a DDS domain) and must not run together.
+  if(ARG_RESOURCE_LOCK)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}"
+      RESOURCE_LOCK ${ARG_RESOURCE_LOCK})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+  endif()
 endfunction()
 
 # Where an installed prefix P holds what (docs/install.md). The programs find their data as

@@ -144,8 +144,9 @@ if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
       set(domain 71)
     endif()
   endforeach()
+  # Its cases share domain 40: one at a time (two worlds on one domain confuse each other).
   sextant_test(dds_samples_test SOURCES integration/dds_samples_test.cpp
-    LIBS sextant::agent sextant::dds LABELS dds)
+    LIBS sextant::agent sextant::dds LABELS dds RESOURCE_LOCK sextant_domain_40)
   target_include_directories(dds_samples_test PRIVATE ${PROJECT_SOURCE_DIR}/agent/src)
 
   # `run --agent-program` with programs that cannot serve: a bad path (exit 2), one that exits

@@ -283,8 +283,20 @@ def case_deb(args, tmp):
     check(not [f for f in development if f not in listing["sextant-dev"]],
           "missing from sextant-dev: " +
           str([f for f in development if f not in listing["sextant-dev"]]))
-    check(not [f for f in listing["sextant"] if f.startswith(("/usr/include/", "/usr/lib/"))],
-          "the runtime package holds development files")
+    # The Python module (/usr/lib/python3/dist-packages/sextant, when built) is the runtime's:
+    # `import sextant` and laws in Python as agents need no -dev package.
+    python = "/usr/lib/python3/dist-packages/sextant/"
+    development_held = [f for f in listing["sextant"]
+                        if f.startswith(("/usr/include/", "/usr/lib/"))
+                        and not (f.startswith(python) or python.startswith(f))]
+    check(not development_held,
+          f"the runtime package holds development files: {development_held[:10]}")
+    built_python = os.path.isdir(os.path.join(args.build_dir, "lib", "python3", "dist-packages",
+                                              "sextant"))
+    check(not built_python or python + "__init__.py" in listing["sextant"],
+          "the Python module is built but not in the sextant package")
+    check(not [f for f in listing["sextant-dev"] if f.startswith(python)],
+          "sextant-dev holds the Python module")
 
     roots = {name: os.path.join(tmp, "extracted", name) for name in made}
     for name, deb in made.items():

@@ -126,6 +126,11 @@ def elf_needs(file, path):
     ldd = subprocess.run(["ldd", path], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                          text=True).stdout
     resolved = dict(re.findall(r"^\s*(\S+) => (/\S+)", ldd, flags=re.M))
+    # The dynamic loader is listed by its path alone ("/lib64/ld-linux-x86-64.so.2 (0x…)"):
+    # a NEEDED ld-linux-x86-64.so.2 (which the linker records when a library's symbol of
+    # the loader, such as __tls_get_addr, is used) is resolved by that line.
+    for loader in re.findall(r"^\s*(/\S+) \(0x[0-9a-f]+\)", ldd, flags=re.M):
+        resolved.setdefault(os.path.basename(loader), os.path.realpath(loader))
     problems = [f"{file}: NEEDED {lib} is not found on this machine (ldd)" for lib in needed
                 if lib not in resolved]
     return [Need(file, lib, resolved[lib], "Depends") for lib in needed if lib in resolved], problems

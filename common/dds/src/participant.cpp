@@ -2,7 +2,9 @@
 
 #include <arpa/inet.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <sextant/msg/commandPubSubTypes.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -268,10 +270,43 @@ Participant::Participant(const ParticipantOptions& options) : domain_(options.do
     factory->delete_participant(participant_);
     throw DdsError("cannot create a publisher or subscriber");
   }
+  if (options.discovery == Discovery::kServer && options.max_peer_id > 0 && !options.secure()) {
+    prime_client_locators(options);
+  }
   spdlog::debug("participant '{}' id {} on domain {} (profile {} from {}, discovery {}){}",
                 options.name, options.participant_id, options.domain, profile, file,
                 discovery_name(options.discovery),
                 options.secure() ? " secure as " + options.identity : std::string());
+}
+
+void Participant::prime_client_locators(const ParticipantOptions& options) {
+  // A discovery server of Fast DDS 2.9.1 announces itself to every client of its discovery
+  // database from its event thread (PDPServer::announceParticipantState, PDPServer.cpp:755-767)
+  // through the UDP transport, whose statistics asserts that the destination locator has an
+  // output channel (OutputTrafficManager::set_statistics_message_data, assert at
+  // OutputTrafficManager.hpp:87). A new client's channel is opened only when the server's
+  // discovery writer matches it, possibly after its first announcement to that client: the
+  // server aborted in 11 of 200 runs of 64 agents at the load of a shared machine. A writer's
+  // remote locators get their output channels when the writer is made
+  // (RTPSParticipantImpl::createSendResources), and a locator's channel is opened once: so a
+  // writer that is never written, made before any client can arrive, with the metatraffic
+  // locators of the run's client participant ids on this host (1..max_peer_id, 127.0.0.1 in the
+  // loopback profile), opens them all up front. Clients on other hosts (docs/runtime.md,
+  // "Across hosts") have addresses this participant cannot know; there the race remains.
+  namespace rtps_ns = eprosima::fastrtps::rtps;
+  eprosima::fastdds::dds::DataWriterQos qos = eprosima::fastdds::dds::DATAWRITER_QOS_DEFAULT;
+  qos.reliability().kind = eprosima::fastdds::dds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.durability().kind = eprosima::fastdds::dds::VOLATILE_DURABILITY_QOS;
+  for (int id = 1; id <= options.max_peer_id; ++id) {
+    rtps_ns::Locator_t locator;
+    locator.kind = LOCATOR_KIND_UDPv4;
+    rtps_ns::IPLocator::setIPv4(locator, "127.0.0.1");
+    locator.port = static_cast<uint32_t>(rtps::metatraffic_unicast_port(options.domain, id));
+    qos.endpoint().remote_locator_list.push_back(locator);
+  }
+  auto* writer = publisher_->create_datawriter(topic<msg::CommandPubSubType>(kLocatorPrimerTopic),
+                                               qos, nullptr);
+  if (writer == nullptr) throw DdsError("cannot create the discovery server's locator primer");
 }
 
 Participant::~Participant() {

@@ -88,6 +88,10 @@ struct ParticipantOptions {
   TopicLayout layout() const { return secure() ? TopicLayout::kPerAgent : topics; }
 };
 
+/// The topic of the discovery server's locator primer (Participant::prime_client_locators):
+/// one writer, never written.
+inline const char* kLocatorPrimerTopic = "sextant/locator_primer";
+
 /// The default profile file: profiles/loopback.xml of the data directory (app::data_dir(),
 /// from deploy/profiles/), which confines every participant to loopback.
 std::string default_profile_file();
@@ -124,6 +128,10 @@ class Participant {
   }
 
  private:
+  /// A discovery server opens the output channels of its run's clients before any can arrive
+  /// (participant.cpp says why).
+  void prime_client_locators(const ParticipantOptions& options);
+
   eprosima::fastdds::dds::Topic* topic_of(const std::string& name,
                                           eprosima::fastdds::dds::TypeSupport type);
 
