@@ -1,1 +1,1 @@
-sextant_library(model PUBLIC sextant::rigidity nlohmann_json::nlohmann_json)
+sextant_library(model PUBLIC sextant::rigidity sextant::record nlohmann_json::nlohmann_json)

@@ -112,9 +112,10 @@ struct Variant {
 };
 
 int run_distributed(const fs::path& variant, const fs::path& out, const ProcessOptions& process,
-                    bool allow_flexible) {
+                    bool allow_flexible, bool mcap) {
   std::vector<std::string> args = {"/proc/self/exe", "run", variant.string(), "--out",
                                    out.string(), "--quiet", "--no-plot"};
+  if (!mcap) args.push_back("--no-mcap");
   // The campaign checked the base's target formation (and was let through by this flag).
   if (allow_flexible) args.push_back("--allow-flexible");
   if (process.domain) args.insert(args.end(), {"--domain", std::to_string(*process.domain)});
@@ -213,6 +214,7 @@ void add_campaign(CLI::App& app, Context& context) {
 
     // Every variant written and checked before the first runs.
     const fs::path out = options->out;
+    prepare_out_dir(out.string());
     fs::create_directories(out / "variants");
     const std::string base_name = root["name"] ? root["name"].as<std::string>()
                                                : fs::path(options->scenario).stem().string();
@@ -261,11 +263,14 @@ void add_campaign(CLI::App& app, Context& context) {
       const fs::path run_out = out / "runs" / v.name;
       int code = 0;
       if (options->distributed) {
-        code = run_distributed(v.file, run_out, *options, options->allow_flexible);
+        code = run_distributed(v.file, run_out, *options, options->allow_flexible,
+                               !options->no_mcap);
       } else {
         app::ProgressOptions silent;
         silent.quiet = true;
-        code = run_sim(load_scenario(v.file.string()), run_out.string(), silent).exit_code;
+        code = run_sim(load_scenario(v.file.string()), run_out.string(), silent,
+                       !options->no_mcap)
+                   .exit_code;
       }
       nlohmann::json summary;
       if (fs::exists(run_out / "summary.json")) {

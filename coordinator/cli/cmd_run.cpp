@@ -232,6 +232,7 @@ launcher::RunPlan plan_run(const RunOptions& options, const Scenario& scenario, 
   if (options.quiet) plan.world.push_back("--quiet");
   if (options.json) plan.world.push_back("--json");
   if (options.record_commands) plan.world.push_back("--record-commands");
+  if (options.no_mcap) plan.world.push_back("--no-mcap");
   const std::string agent_binary = options.agent_program.empty()
                                        ? app::sibling_executable("sextant-agent").string()
                                        : options.agent_program;
@@ -254,7 +255,8 @@ void add_run(CLI::App& app, Context& context) {
   auto options = std::make_shared<RunOptions>();
   CLI::App* run = app.add_subcommand(
       "run", "Run a scenario distributed over DDS: the world and one process per agent "
-             "(loopback by default); writes the same outputs as `sim` into --out");
+             "(loopback by default); writes the same outputs as `sim` into --out, run.mcap with "
+             "the DDS exchange too");
   run->add_option("scenario", options->scenario, "Scenario file (YAML)")->required();
   run->add_option("--out", options->out, "Output directory (default out/<scenario>-run)");
   add_domain_option(*run, *options, Command::kRun);
@@ -326,7 +328,7 @@ void add_run(CLI::App& app, Context& context) {
     dds::require_ports_fit(domain, dds::agent_participant_id(scenario.agents() - 1));
     const std::string out =
         options->out.empty() ? default_out_dir(options->scenario, "run") : options->out;
-    std::filesystem::create_directories(out);
+    prepare_out_dir(out);  // exit 2 before any process starts
     // A stale summary must not pass for this run's.
     std::filesystem::remove(out + "/summary.json");
     if (options->keep_credentials && options->secure->count() == 0) {

@@ -15,8 +15,10 @@
 namespace sextant::cli {
 
 SimOutcome run_sim(const Scenario& scenario, const std::string& out,
-                   const app::ProgressOptions& progress_options) {
-  RunRecorder recorder(scenario, out, "sim");
+                   const app::ProgressOptions& progress_options, bool mcap) {
+  RecorderOptions recording;
+  recording.mcap = mcap;
+  RunRecorder recorder(scenario, out, "sim", recording);
   const long steps = scenario.steps();
   recorder.event({{"event", "start"}, {"mode", "sim"}, {"agents", scenario.agents()},
                   {"steps", steps}},
@@ -61,7 +63,8 @@ void add_sim(CLI::App& app, Context& context) {
   auto options = std::make_shared<Options>();
   CLI::App* sim = app.add_subcommand(
       "sim", "Run a scenario in-process (the reference simulation; no DDS) and write "
-             "trajectory.csv, summary.json, events.jsonl and run.png (or run.svg) into --out");
+             "trajectory.csv, errors.csv, summary.json, events.jsonl, run.mcap and run.png (or "
+             "run.svg) into --out");
   sim->add_option("scenario", options->scenario, "Scenario file (YAML)")->required();
   sim->add_option("--out", options->out, "Output directory (default out/<scenario>-sim)");
   add_run_output_options(*sim, *options, Command::kSim);
@@ -72,7 +75,8 @@ void add_sim(CLI::App& app, Context& context) {
     warn_unless_assumption_2(scenario);
     const std::string out =
         options->out.empty() ? default_out_dir(options->scenario, "sim") : options->out;
-    const SimOutcome outcome = run_sim(scenario, out, options->progress());
+    prepare_out_dir(out);
+    const SimOutcome outcome = run_sim(scenario, out, options->progress(), !options->no_mcap);
     if (!options->no_plot) draw_run(out, options->scenario, options->format);
     std::cout << final_line(outcome.summary, out) << std::endl;
     context.exit_code = outcome.exit_code;

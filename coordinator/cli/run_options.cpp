@@ -27,6 +27,10 @@ void add_run_output_options(CLI::App& cmd, RunOutputOptions& options, Command co
   cmd.add_flag("--allow-flexible", options.allow_flexible,
                "Run even if the target formation is not infinitesimally bearing rigid");
   cmd.add_flag("--no-plot", options.no_plot, "Do not draw " + picture + ".png (or .svg)");
+  cmd.add_flag("--no-mcap", options.no_mcap,
+               command == Command::kCampaign
+                   ? "Do not write run.mcap into each run's directory"
+                   : "Do not write run.mcap, the recording for Foxglove (docs/recording.md)");
   add_quiet_flag(cmd, options, "the final summary line");
   add_json_flag(cmd, options,
                 command == Command::kCampaign

@@ -1,7 +1,7 @@
 #pragma once
 // The options `sim`, `run` and `campaign` share, each declared once here: what is checked
 // before a run (--allow-flexible), what is printed (--quiet, --json), the picture (--no-plot,
-// --format); and for `run` and `campaign --distributed` the DDS domain and the scheduling of
+// --format), the recording (--no-mcap); and for `run` and `campaign --distributed` the DDS domain and the scheduling of
 // the processes. `analyze` and `plot` take --format and --quiet / --json from here too.
 
 #include <CLI/CLI.hpp>
@@ -24,6 +24,7 @@ struct ProgressFlags {
 struct RunOutputOptions : ProgressFlags {
   bool allow_flexible = false;
   bool no_plot = false;
+  bool no_mcap = false;        // --no-mcap: no DIR/run.mcap (docs/recording.md)
   std::string format = "png";  // --format: of the picture
 };
 
@@ -46,7 +47,8 @@ void add_quiet_flag(CLI::App& cmd, ProgressFlags& flags, const std::string& fina
 /// --json on `cmd`; `lines`: what its JSON lines are, e.g. "a line per variant".
 void add_json_flag(CLI::App& cmd, ProgressFlags& flags, const std::string& lines);
 
-/// --allow-flexible, --no-plot, --quiet, --json, --format of `sim`, `run`, `campaign`.
+/// --allow-flexible, --no-plot, --no-mcap, --quiet, --json, --format of `sim`, `run`,
+/// `campaign`.
 void add_run_output_options(CLI::App& cmd, RunOutputOptions& options, Command command);
 
 /// --domain of `run` and `campaign` (for --distributed).

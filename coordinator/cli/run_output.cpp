@@ -1,15 +1,37 @@
 // Helpers shared by the run commands (file name cmd_* so it is globbed into the CLI library).
+#include <fcntl.h>
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
 
 #include "run_output.h"
 #include "sextant/app/files.h"
+#include "sextant/base/error.h"
 
 namespace sextant::cli {
+
+void prepare_out_dir(const std::string& out) {
+  std::error_code error;
+  std::filesystem::create_directories(out, error);
+  if (error) throw InputError(out + ": --out: cannot create the directory: " + error.message());
+  if (!std::filesystem::is_directory(out, error)) {
+    throw InputError(out + ": --out: not a directory");
+  }
+  // Writable for this process (root included: a read-only file system says no too).
+  const std::string probe = out + "/.sextant-write-test";
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+  if (fd < 0) {
+    throw InputError(out + ": --out: cannot write files there: " + std::strerror(errno));
+  }
+  ::close(fd);
+  ::unlink(probe.c_str());
+}
 
 bool draw_run(const std::string& out_dir, const std::string& scenario_path,
               const std::string& format) {

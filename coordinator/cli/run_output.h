@@ -20,10 +20,14 @@ struct SimOutcome {
 };
 
 /// The in-process reference run of `sim` (and of each `campaign` variant): records into
-/// `out` (trajectory.csv, summary.json, events.jsonl, errors.csv), progress as `progress`
-/// says (app::StepProgress).
+/// `out` (trajectory.csv, summary.json, events.jsonl, errors.csv and, with `mcap`, run.mcap),
+/// progress as `progress` says (app::StepProgress).
 SimOutcome run_sim(const Scenario& scenario, const std::string& out,
-                   const app::ProgressOptions& progress);
+                   const app::ProgressOptions& progress, bool mcap = true);
+
+/// Makes the output directory `out` (and its parents) and checks that files can be written
+/// there; throws InputError naming it and why not (exit 2, before anything runs).
+void prepare_out_dir(const std::string& out);
 
 /// Draws DIR/campaign.<format> (png or svg) from DIR/campaign.csv with plots/plot_campaign.py;
 /// as draw_run, false with a warning when python3 or matplotlib is missing.

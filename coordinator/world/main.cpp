@@ -35,6 +35,8 @@ int main(int argc, char** argv) {
                "Progress lines as JSON on stderr (`sextant run --json`; docs/cli.md)");
   cli.add_flag("--record-commands", options.record_commands,
                "Write every applied body-frame command to OUT/commands.csv");
+  bool no_mcap = false;
+  cli.add_flag("--no-mcap", no_mcap, "Do not write OUT/run.mcap (docs/recording.md)");
   cli.add_option("--control-fd", options.control_fd,
                  "Tell the launcher of scripted kills and restarts on this descriptor "
                  "(`sextant run --kill-processes`)")
@@ -43,6 +45,7 @@ int main(int argc, char** argv) {
   return app::run(cli, argc, argv, [&] {
     dds::apply_log_options(participant, "world");
     if (json) options.progress = app::ProgressFormat::kJson;
+    options.mcap = !no_mcap;
     const std::atomic<bool>& stop = app::stop_on_signals();
     sextant::Scenario scenario = sextant::load_scenario(scenario_path);
     if (!mode.empty()) scenario.runtime.mode = sextant::parse_mode(mode, "--mode");

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
+#include <iostream>
 #include <limits>
 
 #include "sextant/base/error.h"
@@ -13,6 +14,8 @@
 #include "sextant/geometry/point_pairs.h"
 #include "sextant/model/assumptions.h"
 #include "sextant/model/world.h"
+#include "sextant/record/mcap_writer.h"
+#include "sextant/record/recording_thread.h"
 
 namespace sextant {
 
@@ -72,9 +75,36 @@ CollisionCondition collision_condition(const Scenario& scenario, const WorldStat
   return c;
 }
 
+record::RunInfo run_info(const Scenario& scenario, const std::string& mode, bool dds) {
+  record::RunInfo run;
+  run.scenario = scenario.name;
+  run.mode = mode;
+  run.law = law_name(scenario.law);
+  run.dimension = scenario.dimension();
+  run.agents = scenario.agents();
+  run.dt = scenario.dt;
+  run.steps = scenario.steps();
+  run.record_every = scenario.record_every;
+  const Graph& graph = scenario.formation.graph;
+  for (int k = 0; k < graph.edge_count(); ++k) run.edges.push_back({graph.edge(k).tail, graph.edge(k).head});
+  // p* at centroid 0 and scale 1 (Zhao & Zelazo Sec. III-A), its first three coordinates.
+  const Configuration& p_star = scenario.formation.positions;
+  run.target = Eigen::Matrix3Xd::Zero(3, p_star.cols());
+  if (p_star.cols() > 0) {
+    const Eigen::VectorXd c = centroid(p_star);
+    const double s = scale(p_star);
+    const int rows = std::min<int>(3, static_cast<int>(p_star.rows()));
+    for (int i = 0; i < p_star.cols(); ++i) {
+      for (int r = 0; r < rows; ++r) run.target(r, i) = (p_star(r, i) - c(r)) / (s > 0.0 ? s : 1.0);
+    }
+  }
+  run.dds = dds;
+  return run;
+}
+
 RunRecorder::RunRecorder(const Scenario& scenario, const std::string& out_dir,
-                         const std::string& mode)
-    : scenario_(scenario), out_dir_(out_dir), mode_(mode),
+                         const std::string& mode, RecorderOptions options)
+    : scenario_(scenario), out_dir_(out_dir), mode_(mode), options_(options),
       min_distance_(std::numeric_limits<double>::infinity()) {
   std::error_code ec;
   std::filesystem::create_directories(out_dir_, ec);
@@ -86,6 +116,46 @@ RunRecorder::RunRecorder(const Scenario& scenario, const std::string& out_dir,
   trajectory_ << "t,agent,px,py,pz,qw,qx,qy,qz\n";
   trajectory_ << std::setprecision(17);
   errors_ << "t,bearing_error,sync_error\n" << std::setprecision(17);
+  if (options_.mcap) {
+    mcap_ = std::make_unique<record::McapWriter>(out_dir_ + "/run.mcap");
+    recording_ = std::make_unique<record::RecordingThread>(
+        *mcap_, run_info(scenario, mode, options_.dds));
+  } else {
+    std::filesystem::remove(out_dir_ + "/run.mcap", ec);  // not a file of an earlier run
+  }
+}
+
+RunRecorder::~RunRecorder() { close_mcap(); }
+
+void RunRecorder::close_mcap() {
+  if (!recording_) return;
+  std::string error = recording_->finish();
+  if (error.empty()) {
+    try {
+      mcap_->close();
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+  }
+  if (!error.empty()) std::cerr << "sextant: run.mcap not complete: " << error << std::endl;
+  recording_.reset();
+  mcap_.reset();
+}
+
+std::uint64_t RunRecorder::publish_time() const {
+  return options_.wall_clock ? record::wall_clock_ns() : 0;
+}
+
+bool RunRecorder::records_samples(long step) const {
+  return recording_ && options_.dds && step % scenario_.record_every == 0;
+}
+
+void RunRecorder::sensing_sample(double t, std::string cdr) {
+  if (recording_ && options_.dds) recording_->sensing(t, std::move(cdr), publish_time());
+}
+
+void RunRecorder::command_sample(double t, std::string cdr) {
+  if (recording_ && options_.dds) recording_->command(t, std::move(cdr), publish_time());
 }
 
 namespace {
@@ -108,21 +178,33 @@ void append(std::string& out, int x) {
 
 }  // namespace
 
-void RunRecorder::write_rows(double t, const WorldState& state) {
+void RunRecorder::write_rows(long step, double t, const WorldState& state,
+                             double min_distance) {
   const int d = state.dimension();
+  const int n = state.agents();
+  record::Row row;
+  row.step = step;
+  row.t = t;
+  row.p_W.resize(3, n);
+  row.q_W_B.resize(4, n);
   row_.clear();
-  for (int i = 0; i < state.agents(); ++i) {
+  for (int i = 0; i < n; ++i) {
     // Dimensions above 3 (law (8) only, attitudes constant) keep the first three coordinates.
     const Eigen::Vector4d q = d <= 3 ? quaternion_from_rotation(lift_to_3d(state.orientations[i]))
                                      : Eigen::Vector4d(1.0, 0.0, 0.0, 0.0);
-    const double values[] = {state.positions(0, i), state.positions(1, i),
-                             d >= 3 ? state.positions(2, i) : 0.0, q(0), q(1), q(2), q(3)};
+    row.p_W.col(i) << state.positions(0, i), state.positions(1, i),
+        d >= 3 ? state.positions(2, i) : 0.0;
+    row.q_W_B.col(i) = q;
     append(row_, t);
     row_ += ',';
     append(row_, i);
-    for (double v : values) {
+    for (int k = 0; k < 3; ++k) {
       row_ += ',';
-      append(row_, v);
+      append(row_, row.p_W(k, i));
+    }
+    for (int k = 0; k < 4; ++k) {
+      row_ += ',';
+      append(row_, row.q_W_B(k, i));
     }
     row_ += '\n';
   }
@@ -136,6 +218,17 @@ void RunRecorder::write_rows(double t, const WorldState& state) {
   append(row_, e.sync);
   row_ += '\n';
   errors_.write(row_.data(), static_cast<std::streamsize>(row_.size()));
+  if (!recording_) return;
+  // The metrics of /errors, as summary.json computes them at the end.
+  const Eigen::VectorXd c = centroid(state.positions);
+  row.bearing_error = e.bearing;
+  row.sync_error = e.sync;
+  row.centroid_drift = (c - initial_centroid_).norm();
+  row.scale = scale(state.positions);
+  row.scale_drift = std::abs(row.scale - initial_scale_);
+  row.min_distance = min_distance;
+  for (int k = 0; k < std::min(3, d); ++k) row.centroid_W(k) = c(k);
+  recording_->row(std::move(row), publish_time());
 }
 
 void RunRecorder::observe(long step, double t, const WorldState& state, bool last) {
@@ -144,11 +237,15 @@ void RunRecorder::observe(long step, double t, const WorldState& state, bool las
 
 void RunRecorder::observe(long step, double t, const WorldState& state, bool last,
                           double min_distance) {
-  if (step == 0) initial_ = state;
+  if (step == 0) {
+    initial_ = state;
+    initial_centroid_ = centroid(state.positions);
+    initial_scale_ = scale(state.positions);
+  }
   min_distance_ = std::min(min_distance_, min_distance);
   if (step == last_recorded_step_) return;
   if (step == 0 || last || step % scenario_.record_every == 0) {
-    write_rows(t, state);
+    write_rows(step, t, state, min_distance);
     last_recorded_step_ = step;
     last_recorded_t_ = t;
   }
@@ -158,6 +255,7 @@ void RunRecorder::event(nlohmann::json line, double t) {
   if (!line.contains("t")) line["t"] = t;
   events_ << line.dump() << '\n';
   events_.flush();
+  if (recording_) recording_->event(std::move(line), t, publish_time());
 }
 
 nlohmann::json RunRecorder::finish(const WorldState& final_state, long steps,
@@ -205,6 +303,10 @@ nlohmann::json RunRecorder::finish(const WorldState& final_state, long steps,
   trajectory_.close();
   events_.close();
   errors_.close();
+  if (recording_) {
+    recording_->metadata("sextant.summary", {{"json", summary.dump()}});
+    close_mcap();
+  }
   return summary;
 }
 

@@ -369,18 +369,6 @@ void formation_message(const RunInfo& run, const Row& row, const PoseTexts& pose
   }
   out += ']';
   entity_end(out);
-  for (int i = 0; i < n; ++i) {
-    if (i) out += ',';
-    out += "{\"pose\":{\"position\":";
-    out += poses.position(i);
-    out += ",\"orientation\":";
-    out += kIdentityOrientation;
-    out += "},\"billboard\":true,\"font_size\":14,\"scale_invariant\":true,\"color\":";
-    color(out, kLabelColor);
-    out += ",\"text\":\"";
-    json::integer(out, i);
-    out += "\"}";
-  }
   out += "],\"models\":[]},";
 
   // Entity "edges": the sensing graph, one LINE_LIST indexing the agents' positions.
@@ -407,11 +395,19 @@ void formation_message(const RunInfo& run, const Row& row, const PoseTexts& pose
     }
     R = nearest_rotation(sum);  // the chordal mean
   }
+  // A picture, not a measurement: its points are rounded to about 1e-6 of the formation's
+  // scale (k / 10^m, the double nearest the decimal k 10^-m, whose shortest text is short), so
+  // that a ghost that has not moved since the last row is the same text, not new digits.
+  const double digits = row.scale > 0.0 && std::isfinite(row.scale)
+                            ? std::clamp(6.0 - std::floor(std::log10(row.scale)), 0.0, 22.0)
+                            : 6.0;
+  const double p10 = std::pow(10.0, digits);
+  auto rounded = [p10](double x) { return std::round(x * p10) / p10; };
   points.clear();
   for (int i = 0; i < n && i < run.target.cols(); ++i) {
     if (i) points += ',';
     const Eigen::Vector3d p = row.centroid_W + row.scale * (R * run.target.col(i));
-    point(points, p.x(), p.y(), p.z());
+    point(points, rounded(p.x()), rounded(p.y()), rounded(p.z()));
   }
   entity_start(out, time, "target");
   out += "],\"cylinders\":[],\"lines\":[";

@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 
 #include "sextant/base/error.h"
@@ -48,6 +49,15 @@ AgentState state_of(msg::AgentState state) {
 /// How long a leaving world waits for the agents to acknowledge the end of the run.
 const eprosima::fastrtps::Duration_t kGoodbyeAckTimeout{1, 0};
 
+/// A sample as Fast DDS serialises it for the wire: CDR behind the encapsulation header.
+template <class PubSubType, class Sample>
+std::string serialized(PubSubType& type, Sample& sample) {
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&sample)());
+  std::fill(payload.data, payload.data + payload.max_size, 0);  // alignment padding: zeros
+  if (!type.serialize(&sample, &payload)) return {};
+  return std::string(reinterpret_cast<const char*>(payload.data), payload.length);
+}
+
 dds::ParticipantOptions world_participant(dds::ParticipantOptions options) {
   options.participant_id = dds::kWorldParticipantId;
   options.name = "sextant-world";
@@ -82,6 +92,10 @@ struct DdsWorldTransport::Endpoints {
   std::vector<msg::Sensing> sensing_samples;  // reused every round: no per-step allocation
   std::vector<msg::FormationSpec> specs;       // as published, sent again at the end
   std::uint64_t run = 0;
+  // run.mcap's /dds channels: who hears the samples, and their serialisers (stateless).
+  std::atomic<SampleTap*> tap{nullptr};
+  msg::SensingPubSubType sensing_type;
+  msg::CommandPubSubType command_type;
 };
 
 DdsWorldTransport::DdsWorldTransport(const Scenario& scenario,
@@ -121,9 +135,12 @@ DdsWorldTransport::DdsWorldTransport(const Scenario& scenario,
     e.command_readers.push_back(std::make_unique<CommandReader>(
         e.participant, dds::command_topic(k, e.layout),
         dds::reader_qos(dds::TopicKind::kCommand, mode),
-        [&events, dimension](const msg::Command& c,
-                             const eprosima::fastdds::dds::SampleInfo& info) {
+        [&events, &e, dimension](const msg::Command& c,
+                                 const eprosima::fastdds::dds::SampleInfo& info) {
           CommandSample command;
+          if (SampleTap* tap = e.tap.load(); tap && tap->wants(static_cast<long>(c.step()))) {
+            command.cdr = serialized(e.command_type, const_cast<msg::Command&>(c));
+          }
           try {
             command.twist = dds::twist_from_message(c, dimension);
           } catch (const InputError& error) {
@@ -212,8 +229,15 @@ void DdsWorldTransport::prepare_sensing(int agent, long step, int stage, double 
 
 bool DdsWorldTransport::send_sensing(int agent) {
   Endpoints& e = *endpoints_;
-  return e.sensing_writers[agent]->write(e.sensing_samples[agent]);
+  msg::Sensing& sample = e.sensing_samples[agent];
+  const bool written = e.sensing_writers[agent]->write(sample);
+  if (SampleTap* tap = e.tap.load(); written && tap && tap->wants(static_cast<long>(sample.step()))) {
+    tap->sensing(static_cast<long>(sample.step()), sample.t(), serialized(e.sensing_type, sample));
+  }
+  return written;
 }
+
+void DdsWorldTransport::set_sample_tap(SampleTap* tap) { endpoints_->tap.store(tap); }
 
 void DdsWorldTransport::publish_telemetry(const WorldState& state, long step, long steps,
                                           double t, double bearing_error, double sync_error,

@@ -46,7 +46,8 @@ WorldNode::WorldNode(const Scenario& scenario, const WorldOptions& options,
                      const TransportFactory& make_transport)
     : scenario_(scenario),
       options_(options),
-      recorder_(scenario, options.out_dir, mode_name(scenario.runtime.mode)),
+      recorder_(scenario, options.out_dir, mode_name(scenario.runtime.mode),
+                RecorderOptions{options.mcap, /*dds=*/true, /*wall_clock=*/true}),
       progress_(scenario.steps(), progress_options(options)),
       roster_(scenario.agents(), options.run),
       latest_(scenario.agents()),
@@ -70,7 +71,13 @@ WorldNode::WorldNode(const Scenario& scenario, const WorldOptions& options,
     control_fd_ = options.control_fd;
   }
   transport_ = make_transport(*this);
+  if (options.mcap) transport_->set_sample_tap(this);
   transport_->publish_specs(agent_specs(scenario), options.run, scenario.runtime.mode);
+}
+
+void WorldNode::sensing(long step, double t, std::string cdr) {
+  (void)step;
+  recorder_.sensing_sample(t, std::move(cdr));
 }
 
 WorldNode::~WorldNode() { transport_.reset(); }  // no callback reaches a half-destroyed world
@@ -142,6 +149,10 @@ void WorldNode::on_command(CommandSample&& sample) {
   const int agent = sample.agent;
   const long step = sample.step;
   const int stage = sample.stage;
+  // Accepted (its agent's, of this run): into run.mcap's /dds/command, at the time it answers.
+  if (!sample.cdr.empty()) {
+    recorder_.command_sample(static_cast<double>(step) * scenario_.dt, std::move(sample.cdr));
+  }
   // An older or repeated answer: the newest one is held.
   if (!latest_.offer(agent, step, stage, std::move(sample.twist), now)) return;
   stats_.command_received(agent, sample.compute_time_s);

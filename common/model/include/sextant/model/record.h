@@ -1,11 +1,15 @@
 #pragma once
 // Run outputs (DESIGN.md contract): trajectory.csv, summary.json, events.jsonl, plus
-// errors.csv (t, bearing_error, sync_error at each recorded step). The picture is drawn from
-// these files by the coordinator (coordinator/plot_run.py).
+// errors.csv (t, bearing_error, sync_error at each recorded step), and run.mcap: the same
+// rows and events on the channels of sextant/record/channels.h (docs/recording.md). The
+// picture is drawn from these files by the coordinator (deploy/plots/plot_run.py).
 
 #include <fstream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+
+#include "sextant/record/channels.h"
 
 #include "sextant/model/dynamics.h"
 #include "sextant/model/scenario.h"
@@ -43,11 +47,30 @@ CollisionCondition collision_condition(const Scenario& scenario, const WorldStat
 /// Chordal mean of the attitudes (the synchronised Q* at the end of a run).
 Eigen::MatrixXd mean_orientation(const std::vector<Eigen::MatrixXd>& orientations);
 
-/// Streams a run into DIR; keeps only what the summary needs in memory.
+namespace record {
+class McapWriter;
+class RecordingThread;
+}  // namespace record
+
+/// What a RunRecorder records besides the CSV and JSON files.
+struct RecorderOptions {
+  bool mcap = true;         // DIR/run.mcap (`--no-mcap` turns it off)
+  bool dds = false;         // with /dds/sensing and /dds/command (the world of `sextant run`)
+  bool wall_clock = false;  // publish times from the wall clock (`run`); else the log times
+};
+
+/// The channels' description of a run of `scenario` in `mode` (sim, lockstep, realtime).
+record::RunInfo run_info(const Scenario& scenario, const std::string& mode, bool dds);
+
+/// Streams a run into DIR; keeps only what the summary needs in memory. run.mcap is encoded,
+/// compressed and written on a thread of its own (record::RecordingThread): a row costs the
+/// caller a copy of its doubles.
 class RunRecorder {
  public:
   /// Creates DIR (and parents); throws InputError if it cannot be written.
-  RunRecorder(const Scenario& scenario, const std::string& out_dir, const std::string& mode);
+  RunRecorder(const Scenario& scenario, const std::string& out_dir, const std::string& mode,
+              RecorderOptions options = {});
+  ~RunRecorder();  // completes run.mcap when finish() was not reached (an exception)
   RunRecorder(const RunRecorder&) = delete;
   RunRecorder& operator=(const RunRecorder&) = delete;
 
@@ -61,10 +84,20 @@ class RunRecorder {
   /// Writes summary.json (metrics plus `extra` merged in) and closes the files.
   nlohmann::json finish(const WorldState& final_state, long steps, nlohmann::json extra = {});
 
+  /// Whether the DDS samples of the rounds of `step` go into run.mcap: with RecorderOptions
+  /// dds, for the steps whose rows are recorded (every record_every-th).
+  bool records_samples(long step) const;
+  /// One serialised sample (CDR with its encapsulation header) of scenario time t: a sensing
+  /// sample the world wrote, a command it accepted. Safe from any thread.
+  void sensing_sample(double t, std::string cdr);
+  void command_sample(double t, std::string cdr);
+
   const std::string& out_dir() const { return out_dir_; }
 
  private:
-  void write_rows(double t, const WorldState& state);
+  void write_rows(long step, double t, const WorldState& state, double min_distance);
+  std::uint64_t publish_time() const;
+  void close_mcap();
 
   const Scenario& scenario_;
   std::string out_dir_;
@@ -73,7 +106,12 @@ class RunRecorder {
   std::ofstream events_;
   std::ofstream errors_;
   std::string row_;  // rows being formatted (write_rows), reused
+  RecorderOptions options_;
+  std::unique_ptr<record::McapWriter> mcap_;
+  std::unique_ptr<record::RecordingThread> recording_;  // after mcap_: destroyed first
   WorldState initial_;
+  Eigen::VectorXd initial_centroid_;
+  double initial_scale_ = 0.0;
   double min_distance_;
   double last_recorded_t_ = -1.0;
   long last_recorded_step_ = -1;

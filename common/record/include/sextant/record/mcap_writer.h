@@ -27,7 +27,7 @@ namespace sextant::record {
 struct McapWriterOptions {
   std::size_t chunk_size = 4u << 20;  // uncompressed bytes of records before a chunk is written
   double chunk_max_age_s = 1.0;       // wall time from a chunk's first message to its writing
-  int zstd_level = 3;                 // 0: no compression (compression "")
+  int zstd_level = 1;                 // 0: no compression (compression "")
   std::string profile;                // MCAP Header profile (none of the well-known ones)
   std::string library = "sextant";    // Header library
 };

@@ -29,6 +29,7 @@ class DdsWorldTransport : public WorldTransport {
   bool sensing_matched(int agent) const override;
   int command_writers() const override;
   int domain() const override;
+  void set_sample_tap(SampleTap* tap) override;
 
  private:
   struct Endpoints;

@@ -35,6 +35,21 @@ struct CommandSample {
   Twist twist;
   double compute_time_s = 0.0;
   WriterId writer{};  // who wrote it
+  /// The sample serialised (CDR with its encapsulation header) when the SampleTap wants its
+  /// step; empty otherwise.
+  std::string cdr;
+};
+
+/// Hears the samples of the exchange as they go over the wire, serialised, for run.mcap's
+/// /dds/sensing and /dds/command (docs/recording.md). The transport calls it on its own
+/// threads: it must be thread-safe.
+class SampleTap {
+ public:
+  virtual ~SampleTap() = default;
+  /// Whether the samples of the rounds of `step` are wanted (only those are serialised).
+  virtual bool wants(long step) const = 0;
+  /// A sensing sample the transport wrote (also when written again), of `step` at time t.
+  virtual void sensing(long step, double t, std::string cdr) = 0;
 };
 
 enum class AgentState { kStarting, kReady, kStopping };
@@ -83,6 +98,10 @@ class WorldTransport {
   virtual int command_writers() const = 0;
   /// The transport's domain (for summary.json).
   virtual int domain() const = 0;
+  /// From now on, tell `tap` of every sensing sample written and serialise the commands read
+  /// into CommandSample::cdr, for the steps it wants (null: stop). A transport without a wire
+  /// (the tests' in memory) may ignore it.
+  virtual void set_sample_tap(SampleTap* tap) { (void)tap; }
 };
 
 }  // namespace sextant::world

@@ -13,7 +13,8 @@
 //   held (CommandHold: zero-order hold, ageing out after runtime.max_command_age_s).
 //
 // Parts: Roster (the agents' life cycle), LatestCommands (each agent's newest answer),
-// LockstepRound, CommandHold, RunStatistics, RunRecorder (the outputs), a WorldTransport.
+// LockstepRound, CommandHold, RunStatistics, RunRecorder (the outputs, run.mcap with the
+// exchange: the transport's SampleTap), a WorldTransport.
 
 #include <atomic>
 #include <condition_variable>
@@ -57,9 +58,11 @@ struct WorldOptions {
   std::string discovery = "simple";
   /// The layout of the command, status and spec topics (dds::topic_layout_name), for the summary.
   std::string topics = "shared";
+  /// Write OUT/run.mcap with the DDS exchange (`sextant-world --no-mcap` turns it off).
+  bool mcap = true;
 };
 
-class WorldNode : private WorldEvents {
+class WorldNode : private WorldEvents, private SampleTap {
  public:
   using TransportFactory = std::function<std::unique_ptr<WorldTransport>(WorldEvents&)>;
 
@@ -81,6 +84,9 @@ class WorldNode : private WorldEvents {
   void on_status(const StatusSample& sample, const WriterId& writer) override;
   void on_liveliness(const WriterId& writer, bool lost, bool back) override;
   void on_rejected(const std::string& what) override;
+  // SampleTap, on the transport's threads: into run.mcap's /dds channels.
+  bool wants(long step) const override { return recorder_.records_samples(step); }
+  void sensing(long step, double t, std::string cdr) override;
 
   bool wait_until_ready(const std::atomic<bool>& stop);
   int run_lockstep(const std::atomic<bool>& stop);
