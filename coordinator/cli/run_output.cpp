@@ -34,9 +34,10 @@ void prepare_out_dir(const std::string& out) {
 }
 
 bool draw_run(const std::string& out_dir, const std::string& scenario_path,
-              const std::string& format) {
-  return app::run_plot_script("plot_run.py", {out_dir, scenario_path, "--format", format},
-                              out_dir + "/plot.log");
+              const std::string& format, const std::string& data_dir) {
+  std::vector<std::string> arguments = {out_dir, scenario_path, "--format", format};
+  if (!data_dir.empty()) arguments.insert(arguments.end(), {"--data", data_dir});
+  return app::run_plot_script("plot_run.py", arguments, out_dir + "/plot.log");
 }
 
 bool draw_campaign(const std::string& out_dir, const std::string& format) {

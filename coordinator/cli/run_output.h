@@ -34,10 +34,10 @@ void prepare_out_dir(const std::string& out);
 bool draw_campaign(const std::string& out_dir, const std::string& format);
 
 /// Draws DIR/run.<format> (png or svg) from DIR/trajectory.csv, errors.csv and summary.json
-/// with plots/plot_run.py. Returns false (with a warning) when python3 or matplotlib is
-/// missing; never throws.
+/// (or those of `data_dir`, when given) with plots/plot_run.py. Returns false (with a warning)
+/// when python3 or matplotlib is missing; never throws.
 bool draw_run(const std::string& out_dir, const std::string& scenario_path,
-              const std::string& format);
+              const std::string& format, const std::string& data_dir = "");
 
 /// One line for the console: converged or not, errors, drifts.
 std::string summary_line(const nlohmann::json& summary);

@@ -3,7 +3,11 @@
 DESIGN.md contract): initial and final formation with the sensing graph, trajectories, and
 errors over time.
 
-usage: plot_run.py DIR [SCENARIO] [--format png|svg]
+usage: plot_run.py DIR [SCENARIO] [--format png|svg] [--data DATA]
+
+--data DATA reads trajectory.csv, errors.csv and summary.json from DATA instead of DIR (what
+`sextant plot` converts from DIR/run.mcap when the CSVs are not there); the picture goes into
+DIR either way.
 
 In an SVG the parts have ids: trajectory-<agent>, initial-edge-<k> and final-edge-<k> (edge k
 of the sensing graph), initial-agents, final-agents, bearing-error, sync-error (frameless).
@@ -61,10 +65,12 @@ def main():
     parser.add_argument("dir")
     parser.add_argument("scenario", nargs="?")
     plot_common.add_format_argument(parser)
+    parser.add_argument("--data", help="directory of the CSVs and summary.json (default DIR)")
     args = parser.parse_args()
     out_dir, scenario = args.dir, args.scenario
-    times, frames = read_trajectory(os.path.join(out_dir, "trajectory.csv"))
-    with open(os.path.join(out_dir, "summary.json")) as f:
+    data_dir = args.data or out_dir
+    times, frames = read_trajectory(os.path.join(data_dir, "trajectory.csv"))
+    with open(os.path.join(data_dir, "summary.json")) as f:
         summary = json.load(f)
     edges = read_edges(scenario)
     three_d = summary.get("dimension", 2) >= 3
@@ -104,7 +110,7 @@ def main():
         ax.legend(loc="best")
 
     ax2 = fig.add_subplot(1, 3, 3)
-    ts, bearing, sync = read_errors(os.path.join(out_dir, "errors.csv"))
+    ts, bearing, sync = read_errors(os.path.join(data_dir, "errors.csv"))
     ax2.semilogy(ts, [max(b, 1e-16) for b in bearing], label="bearing error max |g_ij - g*_ij|",
                  gid="bearing-error")
     if summary.get("law") == "frameless":
