@@ -43,8 +43,8 @@ foreach(source ${SEXTANT_CLI_TESTS})
   endif()
 endforeach()
 
-# Distributed runtime (issue 4): multi-process loopback tests, each case on its own DDS domain,
-# all below 102: domain d's RTPS ports start at 7400 + 250 d, and from 102 up they lie in Linux's
+# Distributed runtime (issue 4): multi-process loopback tests, each case on its own DDS domain
+# (mcap.* below: 80-82), all below 102: domain d's RTPS ports start at 7400 + 250 d, and from 102 up they lie in Linux's
 # ephemeral port range (32768-60999), where another socket can take a fixed port first
 # (41-52; 40 is dds_samples_test's, 39 multihost's) so that they run in parallel with ctest -j2; plus the
 # sample conversion/rejection test with an in-process agent node.
@@ -152,6 +152,41 @@ if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
     math(EXPR domain "${domain} + 1")
   endforeach()
 endif()
+
+# run.mcap read by an independent reader (issue 16, docs/recording.md): tests/mcap/mcap_test.py
+# runs `sextant` and hands the files to tests/mcap/check_run.js, the MCAP project's own reader
+# (@mcap/core) with Foxglove's published schemas, installed by `npm ci --prefix tests/mcap`
+# (deploy/install-deps.sh). Without DDS: label cli; with `sextant run`: integration;dds on
+# domains 80 (run_lockstep), 81 (run_killed_world) and 82 (bad_out, which must start nothing).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+find_program(SEXTANT_NODE node)
+if(NOT SEXTANT_NODE)
+  set(SEXTANT_NODE node)  # the tests say that Node.js is missing
+endif()
+set(SEXTANT_MCAP_CASES sim no_mcap campaign plot bad_out)
+if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
+  list(APPEND SEXTANT_MCAP_CASES run_lockstep run_killed_world)
+endif()
+foreach(case IN LISTS SEXTANT_MCAP_CASES)
+  set(domain_args)
+  set(labels cli)
+  if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
+    if(case STREQUAL "run_lockstep")
+      set(domain_args --domain 80)
+      set(labels "integration;dds")
+    elseif(case STREQUAL "run_killed_world")
+      set(domain_args --domain 81)
+      set(labels "integration;dds")
+    elseif(case STREQUAL "bad_out")
+      set(domain_args --domain 82)
+    endif()
+  endif()
+  add_test(NAME mcap.${case}
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/mcap/mcap_test.py ${case}
+      --sextant $<TARGET_FILE:sextant> --source-dir ${PROJECT_SOURCE_DIR} ${domain_args}
+      --node ${SEXTANT_NODE} --work ${CMAKE_CURRENT_BINARY_DIR}/mcap)
+  set_tests_properties(mcap.${case} PROPERTIES LABELS "${labels}" TIMEOUT 300)
+endforeach()
 
 # `sextant bench` is tested against a real benchmark program.
 if(SEXTANT_BUILD_BENCHMARKS AND TARGET tools_cli_test)

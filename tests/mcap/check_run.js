@@ -429,7 +429,7 @@ async function check(dir, options) {
     expect(after.length > 0 && after.every((m) => m.logTime >= middle.logTime), "messages before the seek time");
   }
 
-  if (options.dds) checkDds(reader, topics, channels, trajectory, run, options, facts);
+  if (options.dds) checkDds(reader, topics, channels, trajectory, run, { ...options, summary }, facts);
   finish(facts);
 }
 
@@ -506,8 +506,14 @@ function checkDds(reader, topics, channels, trajectory, run, options, facts) {
     }
   }
   expect(runIds.size === 1, `/dds/sensing: run ids ${[...runIds]}`);
+  // Without faults every agent is sent every round (scripted kills and drops keep some away).
+  const faults = options.summary && options.summary.faults !== undefined;
   for (const [step, count] of perStep) {
-    expect(count >= n, `/dds/sensing: ${count} samples at step ${step}, fewer than ${n} agents`);
+    if (!faults) expect(count >= n, `/dds/sensing: ${count} samples at step ${step}, fewer than ${n} agents`);
+  }
+  if (!faults && run.mode === "lockstep") {
+    expect(perStep.size === Math.floor((Number(run.steps) - 1) / recordEvery) + 1,
+           `/dds/sensing: samples of ${perStep.size} steps`);
   }
   facts.sensing = topics["/dds/sensing"].length;
   facts.sensing_steps = perStep.size;
@@ -527,7 +533,7 @@ function checkDds(reader, topics, channels, trajectory, run, options, facts) {
   }
   facts.commands = topics["/dds/command"].length;
   facts.decoded = decoded;
-  if (run.mode === "lockstep") {
+  if (run.mode === "lockstep" && !faults) {
     for (const step of perStep.keys()) {
       expect((commandsPerStep.get(step) || 0) >= n, `/dds/command: ${commandsPerStep.get(step)} answers to step ${step}`);
     }
@@ -624,6 +630,14 @@ async function truncated(dir) {
     if (!expect(ok && agents[k].logTime === logTimeOf(csvNumber(row.t)), `/agents ${k} differs from trajectory.csv row ${k}`)) break;
   }
   facts.lost_rows = trajectory.length - agents.length;
+  // At most the chunk being filled is lost: 4 MiB of records (the writer's bound), i.e. that
+  // many bytes of rows (a row: its /formation, /agents and /errors messages).
+  const rowTopics = new Set(["/formation", "/agents", "/errors"]);
+  const rowBytes = records.filter((r) => r.type === "Message" && rowTopics.has(channels.get(r.channelId)))
+    .reduce((sum, r) => sum + r.data.length + 31, 0) / Math.max(1, agents.length);
+  facts.row_bytes = Math.round(rowBytes);
+  expect(facts.lost_rows * rowBytes <= 4 * 1024 * 1024 + rowBytes,
+         `${facts.lost_rows} rows lost, more than one chunk of ${Math.round(rowBytes)}-byte rows`);
   finish(facts);
 }
 
