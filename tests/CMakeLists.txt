@@ -3,7 +3,7 @@
 # (cmake/SextantHelpers.cmake). A test may reach its folder's internal headers (src/).
 # The libraries of coordinator/ (launcher, world) and agent/ are tested the same way, from
 # tests/unit/<library>/, without a DDS participant.
-set(SEXTANT_TEST_FOLDERS base geometry rigidity model formats generate app)
+set(SEXTANT_TEST_FOLDERS base geometry record rigidity model formats generate app)
 set(SEXTANT_TEST_SRC_base ${PROJECT_SOURCE_DIR}/common/base/src)
 if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
   list(APPEND SEXTANT_TEST_FOLDERS dds launcher world agent)

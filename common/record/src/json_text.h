@@ -11,10 +11,15 @@
 
 namespace sextant::record::json {
 
-/// A finite double shortest round-trip; JSON has no NaN or infinity: null.
+/// A finite double shortest round-trip; JSON has no NaN or infinity: null. Negative zero is
+/// written -0.0: "-0" reads back as the integer 0 in readers that tell integers apart.
 inline void number(std::string& out, double x) {
   if (!std::isfinite(x)) {
     out += "null";
+    return;
+  }
+  if (x == 0.0 && std::signbit(x)) {
+    out += "-0.0";
     return;
   }
   char buffer[32];

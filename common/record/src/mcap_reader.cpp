@@ -292,8 +292,12 @@ void McapReader::scan() {
       chunk.compression = header.compression;
       chunk.compressed = header.records.size();
       chunk.uncompressed = header.uncompressed;
+      std::set<ChannelId> in_chunk;
       each_record(records, [&](std::uint8_t op, std::string_view record) {
-        if (op == mcap::kMessage) ++counts_[parse_message(record).channel];
+        if (op != mcap::kMessage) return true;
+        const ChannelId id = parse_message(record).channel;
+        ++counts_[id];
+        in_chunk.insert(id);
         return true;
       });
       // Its Message Index records, if they are all there.
@@ -309,7 +313,8 @@ void McapReader::scan() {
         offsets[ic.get<std::uint16_t>()] = next;
         next += 9 + index_length;
       }
-      chunk.index_offsets = std::move(offsets);
+      // With one of them cut off, the chunk is read record by record (no index: all of it).
+      if (offsets.size() == in_chunk.size()) chunk.index_offsets = std::move(offsets);
       start_time_ = chunks_.empty() ? header.start : std::min(start_time_, header.start);
       end_time_ = std::max(end_time_, header.end);
       chunks_.push_back(std::move(chunk));
