@@ -19,3 +19,8 @@ if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
   target_compile_definitions(dds_bench PRIVATE SEXTANT_CLI="$<TARGET_FILE:sextant>")
   add_dependencies(dds_bench sextant sextant-world sextant-agent)
 endif()
+
+# Recording run.mcap beside the step (docs/performance.md, "Recording").
+add_executable(record_bench record_bench.cpp)
+sextant_warnings(record_bench)
+target_link_libraries(record_bench PRIVATE sextant::core benchmark::benchmark zstd::libzstd_shared)

@@ -2,7 +2,7 @@
 # Installed to <prefix>/share/sextant; the build tree gets the same layout in
 # build/share/sextant, so that programs find their data beside themselves (sextant::app
 # data_dir()) in both, never through a path of the source tree.
-set(SEXTANT_DATA_SUBDIRS profiles scenarios formations plots)
+set(SEXTANT_DATA_SUBDIRS profiles scenarios formations plots foxglove)
 set(SEXTANT_DATA_BUILD_DIR ${PROJECT_BINARY_DIR}/share/sextant)
 set(outputs)
 foreach(subdir IN LISTS SEXTANT_DATA_SUBDIRS)
@@ -36,6 +36,7 @@ install(EXPORT sextantTargets NAMESPACE sextant:: DESTINATION ${SEXTANT_INSTALL_
 install(FILES ${PROJECT_BINARY_DIR}/cmake/sextantConfig.cmake
   ${PROJECT_BINARY_DIR}/cmake/sextantConfigVersion.cmake
   ${PROJECT_SOURCE_DIR}/cmake/FindSuiteSparseQR.cmake
+  ${PROJECT_SOURCE_DIR}/cmake/FindLibdeflate.cmake
   DESTINATION ${SEXTANT_INSTALL_CMAKEDIR} COMPONENT development)
 
 # Debian packages (`cpack -G DEB` in the build tree, docs/install.md): sextant (component
@@ -64,7 +65,8 @@ set(CPACK_DEBIAN_RUNTIME_PACKAGE_RECOMMENDS "python3, python3-matplotlib, python
 set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_NAME sextant-dev)
 set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_SECTION libdevel)
 set(SEXTANT_DEV_DEPENDS "sextant (= ${PROJECT_VERSION})" "libeigen3-dev (>= 3.4)"
-  libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libsuitesparse-dev)
+  libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libsuitesparse-dev
+  libzstd-dev libdeflate-dev)
 if(SEXTANT_BUILD_DDS)
   list(APPEND SEXTANT_DEV_DEPENDS libfastrtps-dev libfastcdr-dev)
 endif()

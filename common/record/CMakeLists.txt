@@ -1,8 +1,7 @@
 # sextant::record: the channels of a run (channels.h, the contract of run.mcap and of the live
-# view), their encoders, and a small MCAP writer and reader (zstd chunks; libzstd from Debian).
+# view), their encoders, and a small MCAP writer and reader (zstd chunks, libzstd; CRC-32,
+# libdeflate; both from Debian).
 # No DDS: the IDL text of the /dds channels' schemas is embedded at build time from idl/*.idl.
-find_package(zstd REQUIRED)
-find_package(Threads REQUIRED)
 
 set(SEXTANT_RECORD_IDL sensing command)
 set(idl_files)
@@ -18,5 +17,5 @@ add_custom_command(OUTPUT ${idl_text_cpp}
   VERBATIM)
 
 sextant_library(record PUBLIC sextant::geometry nlohmann_json::nlohmann_json
-  PRIVATE zstd::libzstd_shared Threads::Threads)
+  PRIVATE zstd::libzstd_shared Libdeflate::Libdeflate Threads::Threads)
 target_sources(sextant_record PRIVATE ${idl_text_cpp})

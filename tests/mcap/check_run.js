@@ -357,7 +357,7 @@ async function check(dir, options) {
     }
     const poses = agents[k].poses;
     const spheresOk = agentsEntity.spheres.length === n &&
-      agentsEntity.spheres.every((s, i) => JSON.stringify(s.pose) === JSON.stringify(poses[i]));
+      agentsEntity.spheres.every((s, i) => JSON.stringify(s.pose.position) === JSON.stringify(poses[i].position));
     const axesOk = agentsEntity.lines.length === (frameless ? n : 0) &&
       agentsEntity.lines.every((l, i) => JSON.stringify(l.pose) === JSON.stringify(poses[i]) && l.type === 2);
     const line = edgesEntity.lines[0];
@@ -375,7 +375,12 @@ async function check(dir, options) {
   }
   // The ghost at the end of a converged run: the formation itself, to within the tolerance.
   if (summary.converged && formation.length > 0) {
-    const ghost = formation[formation.length - 1].entities[2].lines[0].points;
+    const line = formation[formation.length - 1].entities[2].lines[0];
+    const { position: c, orientation: q } = line.pose;
+    const ghost = line.points.map((p) => {
+      const r = rotate([q.w, q.x, q.y, q.z], [p.x, p.y, p.z]);
+      return { x: c.x + r[0], y: c.y + r[1], z: c.z + r[2] };
+    });
     const poses = agents[agents.length - 1].poses;
     const mean = ["x", "y", "z"].map((c) => poses.reduce((s, p) => s + p.position[c], 0) / n);
     const scale = Math.sqrt(poses.reduce((s, p) => s + (p.position.x - mean[0]) ** 2 +
@@ -541,6 +546,11 @@ function checkDds(reader, topics, channels, trajectory, run, options, facts) {
   // Publish times: the wall clock (after 2020), not the log time.
   const wall = topics["/dds/sensing"].every((m) => m.publishTime > 1577836800000000000n);
   expect(wall, "/dds/sensing publish times are not the wall clock");
+}
+
+/// R(q) v for a unit quaternion (w, x, y, z).
+function rotate([w, x, y, z], v) {
+  return rotateInverse([w, -x, -y, -z], v);
 }
 
 /// R(q)^T v for a unit quaternion (w, x, y, z).

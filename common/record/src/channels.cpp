@@ -8,6 +8,8 @@
 #include <stdexcept>
 
 #include "json_text.h"
+
+using namespace std::string_view_literals;
 #include "schemas.h"
 #include "sextant/geometry/geometry.h"
 
@@ -178,7 +180,7 @@ std::vector<AgentStatus> StatusTracker::changes(const nlohmann::json& line) {
 
 namespace {
 
-constexpr const char* kIdentityOrientation = "{\"x\":0,\"y\":0,\"z\":0,\"w\":1}";
+constexpr std::string_view kIdentityOrientation = "{\"x\":0,\"y\":0,\"z\":0,\"w\":1}";
 
 /// Each agent's pose of a row as JSON text, formatted once for every message that shows it:
 /// {"position":{"x":..,"y":..,"z":..},"orientation":{"x":..,"y":..,"z":..,"w":..}}.
@@ -196,11 +198,11 @@ struct PoseTexts {
 };
 
 void point(std::string& out, double x, double y, double z) {
-  out += "{\"x\":";
+  out += "{\"x\":"sv;
   json::number(out, x);
-  out += ",\"y\":";
+  out += ",\"y\":"sv;
   json::number(out, y);
-  out += ",\"z\":";
+  out += ",\"z\":"sv;
   json::number(out, z);
   out += '}';
 }
@@ -213,37 +215,36 @@ void make_pose_texts(const Row& row, PoseTexts& poses) {
   poses.pose_end.resize(n);
   for (int i = 0; i < n; ++i) {
     poses.pose_begin[i] = poses.text.size();
-    poses.text += "{\"position\":";
+    poses.text += "{\"position\":"sv;
     point(poses.text, row.p_W(0, i), row.p_W(1, i), row.p_W(2, i));
     poses.position_end[i] = poses.text.size();
     // Foxglove's quaternion is (x, y, z, w); the CSV's (qw, qx, qy, qz).
-    poses.text += ",\"orientation\":{\"x\":";
+    poses.text += ",\"orientation\":{\"x\":"sv;
     json::number(poses.text, row.q_W_B(1, i));
-    poses.text += ",\"y\":";
+    poses.text += ",\"y\":"sv;
     json::number(poses.text, row.q_W_B(2, i));
-    poses.text += ",\"z\":";
+    poses.text += ",\"z\":"sv;
     json::number(poses.text, row.q_W_B(3, i));
-    poses.text += ",\"w\":";
+    poses.text += ",\"w\":"sv;
     json::number(poses.text, row.q_W_B(0, i));
-    poses.text += "}}";
+    poses.text += "}}"sv;
     poses.pose_end[i] = poses.text.size();
   }
 }
 
-void color(std::string& out, const char* rgba) {
-  out += "{\"r\":";
+void color(std::string& out, std::string_view rgba) {
+  out += "{\"r\":"sv;
   out += rgba;
   out += '}';
 }
 
 // Colours as the rest of "r":..,"g":..,"b":..,"a":..
-constexpr const char* kAgentColor = "0.12,\"g\":0.47,\"b\":0.71,\"a\":1";
-constexpr const char* kLabelColor = "1,\"g\":1,\"b\":1,\"a\":1";
-constexpr const char* kEdgeColor = "0.6,\"g\":0.6,\"b\":0.6,\"a\":1";
-constexpr const char* kTargetColor = "1,\"g\":0.6,\"b\":0,\"a\":0.35";
-constexpr const char* kAxisColors[3] = {"0.9,\"g\":0.1,\"b\":0.1,\"a\":1",
-                                        "0.1,\"g\":0.8,\"b\":0.1,\"a\":1",
-                                        "0.1,\"g\":0.3,\"b\":0.9,\"a\":1"};
+constexpr std::string_view kAgentColor = "0.12,\"g\":0.47,\"b\":0.71,\"a\":1";
+constexpr std::string_view kLabelColor = "1,\"g\":1,\"b\":1,\"a\":1";
+constexpr std::string_view kEdgeColor = "0.6,\"g\":0.6,\"b\":0.6,\"a\":1";
+constexpr std::string_view kTargetColor = "1,\"g\":0.6,\"b\":0,\"a\":0.35";
+constexpr std::string_view kAxisColors[3] = {"1,\"g\":0,\"b\":0,\"a\":1", "0,\"g\":1,\"b\":0,\"a\":1",
+                                        "0,\"g\":0,\"b\":1,\"a\":1"};
 
 /// x rounded to two significant digits (the sizes of the scene: the same digits row after row).
 double two_digits(double x) {
@@ -263,33 +264,37 @@ double shortest_target_edge(const RunInfo& run) {
 }
 
 void entity_start(std::string& out, const std::string& time, const char* id) {
-  out += "{\"timestamp\":";
+  out += "{\"timestamp\":"sv;
   out += time;
-  out += ",\"frame_id\":\"world\",\"id\":\"";
+  out += ",\"frame_id\":\"world\",\"id\":\""sv;
   out += id;
   out += "\",\"lifetime\":{\"sec\":0,\"nsec\":0},\"frame_locked\":false,\"metadata\":[],"
          "\"arrows\":[],\"cubes\":[],\"spheres\":[";
 }
 
 void identity_pose(std::string& out) {
-  out += "{\"position\":{\"x\":0,\"y\":0,\"z\":0},\"orientation\":";
+  out += "{\"position\":{\"x\":0,\"y\":0,\"z\":0},\"orientation\":"sv;
   out += kIdentityOrientation;
   out += '}';
 }
 
-/// A LINE_LIST in the world frame over `points` (JSON text of the points, comma separated)
-/// drawing the run's edges by index.
-void edge_lines(std::string& out, const RunInfo& run, std::string_view points,
-                const std::string& thickness, const char* rgba) {
-  out += "{\"type\":2,\"pose\":";
-  identity_pose(out);
-  out += ",\"thickness\":";
+/// A LINE_LIST in pose `pose` (JSON text; empty: the identity, the world frame) over `points`
+/// (JSON text of the points, comma separated) drawing the run's edges by index.
+void edge_lines(std::string& out, const RunInfo& run, std::string_view pose,
+                std::string_view points, const std::string& thickness, std::string_view rgba) {
+  out += "{\"type\":2,\"pose\":"sv;
+  if (pose.empty()) {
+    identity_pose(out);
+  } else {
+    out += pose;
+  }
+  out += ",\"thickness\":"sv;
   out += thickness;
-  out += ",\"scale_invariant\":false,\"points\":[";
+  out += ",\"scale_invariant\":false,\"points\":["sv;
   out += points;
-  out += "],\"color\":";
+  out += "],\"color\":"sv;
   color(out, rgba);
-  out += ",\"colors\":[],\"indices\":[";
+  out += ",\"colors\":[],\"indices\":["sv;
   bool first = true;
   for (const auto& [tail, head] : run.edges) {
     if (!first) out += ',';
@@ -298,10 +303,17 @@ void edge_lines(std::string& out, const RunInfo& run, std::string_view points,
     out += ',';
     json::integer(out, head);
   }
-  out += "]}";
+  out += "]}"sv;
 }
 
-void entity_end(std::string& out) { out += ",\"triangles\":[],\"texts\":["; }
+/// x rounded to `digits` decimals (k / 10^m, the double nearest the decimal k 10^-m, whose
+/// shortest text is short).
+double rounded(double x, double digits) {
+  const double p10 = std::pow(10.0, std::clamp(digits, 0.0, 22.0));
+  return std::round(x * p10) / p10;
+}
+
+void entity_end(std::string& out) { out += ",\"triangles\":[],\"texts\":["sv; }
 
 void formation_message(const RunInfo& run, const Row& row, const PoseTexts& poses,
                        std::string& out) {
@@ -315,61 +327,66 @@ void formation_message(const RunInfo& run, const Row& row, const PoseTexts& pose
   json::number(axis, 2.0 * diameter);
   json::number(thickness, two_digits(0.12 * diameter));
   const bool axes = run.law == "frameless";
+  // What follows an agent's pose in its axes: the same for every agent.
+  std::string axes_tail = ",\"thickness\":";
+  axes_tail += thickness;
+  axes_tail += ",\"scale_invariant\":false,\"points\":["sv;
+  const int count = run.dimension == 2 ? 2 : 3;
+  for (int k = 0; k < count; ++k) {
+    if (k) axes_tail += ',';
+    axes_tail += "{\"x\":0,\"y\":0,\"z\":0},{\"x\":"sv;
+    axes_tail += k == 0 ? axis : "0";
+    axes_tail += ",\"y\":"sv;
+    axes_tail += k == 1 ? axis : "0";
+    axes_tail += ",\"z\":"sv;
+    axes_tail += k == 2 ? axis : "0";
+    axes_tail += '}';
+  }
+  axes_tail += "],\"color\":"sv;
+  color(axes_tail, kAxisColors[0]);
+  axes_tail += ",\"colors\":["sv;
+  for (int k = 0; k < count; ++k) {
+    if (k) axes_tail += ',';
+    color(axes_tail, kAxisColors[k]);
+    axes_tail += ',';
+    color(axes_tail, kAxisColors[k]);
+  }
+  axes_tail += "],\"indices\":[]}"sv;
 
   out.clear();
-  out += "{\"deletions\":[],\"entities\":[";
+  out += "{\"deletions\":[],\"entities\":["sv;
   // Entity "agents": a sphere and a label each; under law (19) the body axes too.
   entity_start(out, time, "agents");
   for (int i = 0; i < n; ++i) {
     if (i) out += ',';
-    out += "{\"pose\":";
-    out += poses.pose(i);
-    out += ",\"size\":{\"x\":";
+    // A sphere needs no attitude: its position alone (the body axes below carry the attitude).
+    out += "{\"pose\":{\"position\":"sv;
+    out += poses.position(i);
+    out += ",\"orientation\":"sv;
+    out += kIdentityOrientation;
+    out += "},\"size\":{\"x\":"sv;
     out += size;
-    out += ",\"y\":";
+    out += ",\"y\":"sv;
     out += size;
-    out += ",\"z\":";
+    out += ",\"z\":"sv;
     out += size;
-    out += "},\"color\":";
+    out += "},\"color\":"sv;
     color(out, kAgentColor);
     out += '}';
   }
-  out += "],\"cylinders\":[],\"lines\":[";
+  out += "],\"cylinders\":[],\"lines\":["sv;
   if (axes) {
     for (int i = 0; i < n; ++i) {
       if (i) out += ',';
       // The body axes e_x, e_y, e_z of B_i: a LINE_LIST in the agent's own pose.
-      out += "{\"type\":2,\"pose\":";
+      out += "{\"type\":2,\"pose\":"sv;
       out += poses.pose(i);
-      out += ",\"thickness\":";
-      out += thickness;
-      out += ",\"scale_invariant\":false,\"points\":[";
-      const int count = run.dimension == 2 ? 2 : 3;
-      for (int k = 0; k < count; ++k) {
-        if (k) out += ',';
-        out += "{\"x\":0,\"y\":0,\"z\":0},{\"x\":";
-        out += k == 0 ? axis : "0";
-        out += ",\"y\":";
-        out += k == 1 ? axis : "0";
-        out += ",\"z\":";
-        out += k == 2 ? axis : "0";
-        out += '}';
-      }
-      out += "],\"color\":";
-      color(out, kAxisColors[0]);
-      out += ",\"colors\":[";
-      for (int k = 0; k < count; ++k) {
-        if (k) out += ',';
-        color(out, kAxisColors[k]);
-        out += ',';
-        color(out, kAxisColors[k]);
-      }
-      out += "],\"indices\":[]}";
+      out += axes_tail;
     }
   }
   out += ']';
   entity_end(out);
-  out += "],\"models\":[]},";
+  out += "],\"models\":[]},"sv;
 
   // Entity "edges": the sensing graph, one LINE_LIST indexing the agents' positions.
   std::string points;
@@ -378,15 +395,18 @@ void formation_message(const RunInfo& run, const Row& row, const PoseTexts& pose
     points += poses.position(i);
   }
   entity_start(out, time, "edges");
-  out += "],\"cylinders\":[],\"lines\":[";
-  edge_lines(out, run, points, thickness, kEdgeColor);
+  out += "],\"cylinders\":[],\"lines\":["sv;
+  edge_lines(out, run, "", points, thickness, kEdgeColor);
   out += ']';
   entity_end(out);
-  out += "],\"models\":[]},";
+  out += "],\"models\":[]},"sv;
 
   // Entity "target": the target formation p* (normalised) at the current centroid and scale,
   // turned by the agents' mean attitude under law (19), whose bearings are in the body frames
-  // (the formation converges to p* up to the common attitude the agents synchronise to).
+  // (the formation converges to p* up to the common attitude the agents synchronise to). The
+  // centroid and the attitude are the primitive's pose; its points are p* times the scale
+  // rounded to three digits (the scale moves by O(dt) a step, Zhao & Zelazo Thm 13): a picture,
+  // whose points stay the same text from row to row while the scale does not visibly change.
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   if (axes && n > 0) {
     Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
@@ -395,38 +415,46 @@ void formation_message(const RunInfo& run, const Row& row, const PoseTexts& pose
     }
     R = nearest_rotation(sum);  // the chordal mean
   }
-  // A picture, not a measurement: its points are rounded to about 1e-6 of the formation's
-  // scale (k / 10^m, the double nearest the decimal k 10^-m, whose shortest text is short), so
-  // that a ghost that has not moved since the last row is the same text, not new digits.
-  const double digits = row.scale > 0.0 && std::isfinite(row.scale)
-                            ? std::clamp(6.0 - std::floor(std::log10(row.scale)), 0.0, 22.0)
-                            : 6.0;
-  const double p10 = std::pow(10.0, digits);
-  auto rounded = [p10](double x) { return std::round(x * p10) / p10; };
+  const Eigen::Vector4d q = quaternion_from_rotation(R);
+  std::string pose = "{\"position\":";
+  point(pose, row.centroid_W.x(), row.centroid_W.y(), row.centroid_W.z());
+  pose += ",\"orientation\":{\"x\":"sv;
+  json::number(pose, q(1));
+  pose += ",\"y\":"sv;
+  json::number(pose, q(2));
+  pose += ",\"z\":"sv;
+  json::number(pose, q(3));
+  pose += ",\"w\":"sv;
+  json::number(pose, q(0));
+  pose += "}}"sv;
+  const double magnitude =
+      row.scale > 0.0 && std::isfinite(row.scale) ? std::floor(std::log10(row.scale)) : 0.0;
+  const double scale = rounded(row.scale, 2.0 - magnitude);  // three significant digits
   points.clear();
   for (int i = 0; i < n && i < run.target.cols(); ++i) {
     if (i) points += ',';
-    const Eigen::Vector3d p = row.centroid_W + row.scale * (R * run.target.col(i));
-    point(points, rounded(p.x()), rounded(p.y()), rounded(p.z()));
+    const Eigen::Vector3d p = scale * run.target.col(i);
+    point(points, rounded(p.x(), 6.0 - magnitude), rounded(p.y(), 6.0 - magnitude),
+          rounded(p.z(), 6.0 - magnitude));
   }
   entity_start(out, time, "target");
-  out += "],\"cylinders\":[],\"lines\":[";
-  edge_lines(out, run, points, thickness, kTargetColor);
+  out += "],\"cylinders\":[],\"lines\":["sv;
+  edge_lines(out, run, pose, points, thickness, kTargetColor);
   out += ']';
   entity_end(out);
-  out += "],\"models\":[]}]}";
+  out += "],\"models\":[]}]}"sv;
 }
 
 void agents_message(const Row& row, const PoseTexts& poses, std::string& out) {
   out.clear();
-  out += "{\"timestamp\":";
+  out += "{\"timestamp\":"sv;
   json::time(out, log_time_ns(row.t));
-  out += ",\"frame_id\":\"world\",\"poses\":[";
+  out += ",\"frame_id\":\"world\",\"poses\":["sv;
   for (int i = 0; i < static_cast<int>(poses.pose_begin.size()); ++i) {
     if (i) out += ',';
     out += poses.pose(i);
   }
-  out += "]}";
+  out += "]}"sv;
 }
 
 }  // namespace
@@ -445,21 +473,21 @@ void encode_formation(const RunInfo& run, const Row& row, std::string& out) {
 
 void encode_errors(const Row& row, std::string& out) {
   out.clear();
-  out += "{\"timestamp\":";
+  out += "{\"timestamp\":"sv;
   json::time(out, log_time_ns(row.t));
-  out += ",\"t\":";
+  out += ",\"t\":"sv;
   json::number(out, row.t);
-  out += ",\"step\":";
+  out += ",\"step\":"sv;
   json::integer(out, row.step);
-  out += ",\"bearing_error\":";
+  out += ",\"bearing_error\":"sv;
   json::number(out, row.bearing_error);
-  out += ",\"sync_error\":";
+  out += ",\"sync_error\":"sv;
   json::number(out, row.sync_error);
-  out += ",\"centroid_drift\":";
+  out += ",\"centroid_drift\":"sv;
   json::number(out, row.centroid_drift);
-  out += ",\"scale_drift\":";
+  out += ",\"scale_drift\":"sv;
   json::number(out, row.scale_drift);
-  out += ",\"min_distance\":";
+  out += ",\"min_distance\":"sv;
   json::number(out, row.min_distance);
   out += '}';
 }
@@ -478,34 +506,34 @@ int log_level(const nlohmann::json& line) {
 
 void encode_log(const nlohmann::json& line, double t, std::string& out) {
   out.clear();
-  out += "{\"timestamp\":";
+  out += "{\"timestamp\":"sv;
   json::time(out, log_time_ns(t));
-  out += ",\"level\":";
+  out += ",\"level\":"sv;
   json::integer(out, log_level(line));
-  out += ",\"message\":";
+  out += ",\"message\":"sv;
   json::string(out, line.dump());
-  out += ",\"name\":";
+  out += ",\"name\":"sv;
   json::string(out, line.is_object() ? line.value("event", "") : "");
-  out += ",\"file\":\"\",\"line\":0}";
+  out += ",\"file\":\"\",\"line\":0}"sv;
 }
 
 void encode_status(const AgentStatus& status, double t, std::string& out) {
   out.clear();
-  out += "{\"timestamp\":";
+  out += "{\"timestamp\":"sv;
   json::time(out, log_time_ns(t));
-  out += ",\"t\":";
+  out += ",\"t\":"sv;
   json::number(out, t);
-  out += ",\"agent\":";
+  out += ",\"agent\":"sv;
   json::integer(out, status.agent);
-  out += ",\"state\":\"";
+  out += ",\"state\":\""sv;
   out += agent_life_name(status.life);
-  out += "\",\"reason\":";
+  out += "\",\"reason\":"sv;
   json::string(out, status.reason);
-  out += ",\"late\":";
+  out += ",\"late\":"sv;
   json::integer(out, status.late);
-  out += ",\"stale\":";
+  out += ",\"stale\":"sv;
   json::integer(out, status.stale);
-  out += ",\"missing\":";
+  out += ",\"missing\":"sv;
   json::integer(out, status.missing);
   out += '}';
 }
@@ -578,10 +606,10 @@ void RunChannels::row(const Row& row, std::uint64_t publish_time_ns) {
   const std::uint64_t publish = publish_time_ns ? publish_time_ns : log;
   PoseTexts poses;
   make_pose_texts(row, poses);
-  formation_message(run_, row, poses, buffer_);
-  sink_.write(formation_, log, publish, buffer_);
   agents_message(row, poses, buffer_);
   sink_.write(agents_, log, publish, buffer_);
+  formation_message(run_, row, poses, buffer_);
+  sink_.write(formation_, log, publish, buffer_);
   encode_errors(row, buffer_);
   sink_.write(errors_, log, publish, buffer_);
   status_changes(tracker_.start(), row.t, publish_time_ns);

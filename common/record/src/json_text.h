@@ -70,9 +70,9 @@ inline void string(std::string& out, std::string_view s) {
 
 /// foxglove Time / Duration: {"sec":..,"nsec":..} of ns.
 inline void time(std::string& out, std::uint64_t ns) {
-  out += "{\"sec\":";
+  out.append("{\"sec\":", 7);
   integer(out, ns / 1000000000u);
-  out += ",\"nsec\":";
+  out.append(",\"nsec\":", 8);
   integer(out, ns % 1000000000u);
   out += '}';
 }

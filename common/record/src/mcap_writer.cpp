@@ -156,15 +156,18 @@ void McapWriter::flush_chunk() {
   std::string_view records = chunk_;
   std::string compression;
   if (zstd_) {
-    compressed_.resize(ZSTD_compressBound(chunk_.size()));
+    const std::size_t bound = ZSTD_compressBound(chunk_.size());
+    if (bound > compressed_capacity_) {
+      compressed_.reset(new char[bound]);  // not zeroed: zstd writes what it uses
+      compressed_capacity_ = bound;
+    }
     const std::size_t size =
-        ZSTD_compressCCtx(static_cast<ZSTD_CCtx*>(zstd_), compressed_.data(), compressed_.size(),
+        ZSTD_compressCCtx(static_cast<ZSTD_CCtx*>(zstd_), compressed_.get(), compressed_capacity_,
                           chunk_.data(), chunk_.size(), options_.zstd_level);
     if (ZSTD_isError(size)) {
       throw std::runtime_error(path_ + ": zstd: " + ZSTD_getErrorName(size));
     }
-    compressed_.resize(size);
-    records = compressed_;
+    records = std::string_view(compressed_.get(), size);
     compression = "zstd";
   }
   std::string out;

@@ -124,7 +124,7 @@ TEST(Unit, ChannelsFormationShowsAgentsEdgesAndTheTarget) {
     encode_agents(row, poses);
     const json a = json::parse(poses);
     for (int i = 0; i < 4; ++i) {
-      EXPECT_EQ(agents["spheres"][i]["pose"], a["poses"][i]);
+      EXPECT_EQ(agents["spheres"][i]["pose"]["position"], a["poses"][i]["position"]);
       if (law == "frameless") {
         EXPECT_EQ(agents["lines"][i]["pose"], a["poses"][i]);
       }
@@ -132,17 +132,18 @@ TEST(Unit, ChannelsFormationShowsAgentsEdgesAndTheTarget) {
     const json& edges = f["entities"][1]["lines"][0];
     EXPECT_EQ(edges["indices"], json({0, 1, 1, 2, 2, 3}));
     EXPECT_EQ(edges["points"][2], a["poses"][2]["position"]);
-    // The ghost: the target, at the row's centroid and scale (to 1e-6 of it).
+    // The ghost: the target at the row's centroid (its pose) and scale (to three digits),
+    // turned by the agents' mean attitude under law (19).
     const json& ghost = f["entities"][2]["lines"][0];
     EXPECT_LT(ghost["color"]["a"].get<double>(), 1.0);
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    const json& at = ghost["pose"]["position"];
+    EXPECT_EQ(Eigen::Vector3d(at["x"], at["y"], at["z"]), row.centroid_W);
+    const json& turn = ghost["pose"]["orientation"];
+    EXPECT_EQ(law == "global", turn == json({{"x", 0.0}, {"y", 0.0}, {"z", 0.0}, {"w", 1.0}}));
     for (int i = 0; i < 4; ++i) {
-      mean += Eigen::Vector3d(ghost["points"][i]["x"], ghost["points"][i]["y"], ghost["points"][i]["z"]);
+      const Eigen::Vector3d p(ghost["points"][i]["x"], ghost["points"][i]["y"], ghost["points"][i]["z"]);
+      EXPECT_NEAR((p - 1.3 * run.target.col(i)).norm(), 0.0, 1e-5 * (1 + p.norm()));
     }
-    mean /= 4.0;
-    const Eigen::Vector3d target_mean = run.target.rowwise().mean();
-    EXPECT_NEAR((mean - (row.centroid_W + row.scale * target_mean)).norm(), 0.0,
-                law == "global" ? 1e-5 : 10.0);  // turned by the mean attitude under (19)
   }
 }
 

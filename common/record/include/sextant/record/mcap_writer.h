@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -88,7 +89,8 @@ class McapWriter : public ChannelSink {
   std::uint64_t chunk_start_ = 0, chunk_end_ = 0;
   std::chrono::steady_clock::time_point chunk_opened_;
   void* zstd_ = nullptr;  // ZSTD_CCtx, reused
-  std::string compressed_;
+  std::unique_ptr<char[]> compressed_;  // the compressed records of a chunk, reused
+  std::size_t compressed_capacity_ = 0;
 
   std::vector<ChunkIndexRecord> chunk_indexes_;
   std::vector<MetadataIndexRecord> metadata_indexes_;
