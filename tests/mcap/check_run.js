@@ -9,6 +9,7 @@
 //   check_run.js equal RUN_DIR SIM_DIR             a lockstep run's file against sim's
 //   check_run.js truncated DIR                     a file cut short (a world killed mid-run)
 //   check_run.js sizes DIR                         bytes per channel, compressed and not
+//   check_run.js layout LAYOUT DIR                 the Foxglove layout against DIR/run.mcap
 //
 // Prints one JSON object of facts on stdout; on a failed check, the reasons on stderr and
 // exit 1 (exit 2: the npm packages are missing or the command line is wrong).
@@ -669,6 +670,70 @@ async function sizes(dir) {
   finish(facts);
 }
 
+// ------------------------------------------------------------------------------------------
+// layout LAYOUT DIR: what can be checked of a Foxglove layout without Foxglove: its panels are
+// of Foxglove's types, its tree names exactly its panels, and every topic and message path it
+// shows exists in a run's file with a schema that panel renders (the numbers a plot reads are
+// numbers in every message).
+
+const PANEL_SCHEMAS = {
+  "3D": ["foxglove.SceneUpdate", "foxglove.PosesInFrame"],
+  RosOut: ["foxglove.Log"],
+  Plot: null,  // any JSON message with the numeric field
+};
+
+async function layout(file, dir) {
+  const config = JSON.parse(fs.readFileSync(file, "utf8"));
+  const { reader } = await openIndexed(path.join(dir, "run.mcap"));
+  const channels = {};
+  for (const [, channel] of reader.channelsById) channels[channel.topic] = channel;
+  const schemaOf = (topic) => reader.schemasById.get(channels[topic].schemaId).name;
+  const messages = byTopic(reader, await indexedMessages(reader));
+  const facts = { panels: Object.keys(config.configById), paths: [] };
+  const inTree = [];
+  const walk = (node) => {
+    if (typeof node === "string") inTree.push(node);
+    else if (node && typeof node === "object") {
+      expect(["row", "column"].includes(node.direction), `layout: direction ${node.direction}`);
+      walk(node.first);
+      walk(node.second);
+    }
+  };
+  walk(config.layout);
+  expect(JSON.stringify(inTree.sort()) === JSON.stringify(Object.keys(config.configById).sort()),
+         `layout tree ${inTree} against panels ${Object.keys(config.configById)}`);
+  const kinds = {};
+  for (const [id, panel] of Object.entries(config.configById)) {
+    const kind = id.split("!")[0];
+    kinds[kind] = (kinds[kind] || 0) + 1;
+    if (!expect(kind in PANEL_SCHEMAS, `layout: panel ${id} of an unknown type`)) continue;
+    if (kind === "3D") {
+      expect(panel.followTf === "world", `layout: ${id} follows ${panel.followTf}`);
+      for (const topic of Object.keys(panel.topics)) {
+        if (!expect(channels[topic], `layout: ${id} shows ${topic}, which the file has not`)) continue;
+        expect(PANEL_SCHEMAS["3D"].includes(schemaOf(topic)), `layout: ${id}: ${topic} is ${schemaOf(topic)}`);
+      }
+      expect(panel.topics["/formation"] && panel.topics["/formation"].visible, `layout: ${id} hides /formation`);
+    } else if (kind === "RosOut") {
+      const topic = panel.topicToRender;
+      expect(channels[topic] && PANEL_SCHEMAS.RosOut.includes(schemaOf(topic)), `layout: ${id} reads ${topic}`);
+    } else if (kind === "Plot") {
+      for (const p of panel.paths) {
+        const [, topic, field] = /^(\/[^.]+)\.(\w+)$/.exec(p.value) || [];
+        facts.paths.push(p.value);
+        if (!expect(topic && channels[topic], `layout: ${id} plots ${p.value}: no such topic`)) continue;
+        const values = messages[topic].map((m) => JSON.parse(text(m.data))[field]);
+        expect(values.length > 0 && values.every((v) => typeof v === "number"),
+               `layout: ${id} plots ${p.value}: not a number in every message`);
+        expect(p.timestampMethod === "receiveTime", `layout: ${p.value} not on the log time`);
+      }
+    }
+  }
+  expect(kinds["3D"] === 1 && kinds.Plot === 2 && kinds.RosOut === 1,
+         `layout: panels ${JSON.stringify(kinds)} (a 3-D panel, two plots, a log)`);
+  finish(facts);
+}
+
 async function main() {
   const [command, ...args] = process.argv.slice(2);
   const flag = (name) => args.includes(name);
@@ -680,10 +745,12 @@ async function main() {
     await equal(positional[0], positional[1]);
   } else if (command === "truncated" && positional.length === 1) {
     await truncated(positional[0]);
+  } else if (command === "layout" && positional.length === 2) {
+    await layout(positional[0], positional[1]);
   } else if (command === "sizes" && positional.length === 1) {
     await sizes(positional[0]);
   } else {
-    process.stderr.write("usage: check_run.js check DIR [--dds] [--idl-dir D] [--noiseless] | equal RUN SIM | truncated DIR | sizes DIR\n");
+    process.stderr.write("usage: check_run.js check DIR [--dds] [--idl-dir D] [--noiseless] | equal RUN SIM | truncated DIR | sizes DIR | layout LAYOUT DIR\n");
     process.exit(2);
   }
 }

@@ -103,6 +103,13 @@ def case_sim(args):
         facts = node_check(args, "check", out)
         print(f"{name}: {facts}")
         if name == "fig12":
+            # The installed layout (beside the program: share/sextant/foxglove) opens it.
+            installed = os.path.join(os.path.dirname(os.path.realpath(args.sextant)), "..",
+                                     "share", "sextant", "foxglove", "sextant.json")
+            check(os.path.exists(installed), f"no layout at {installed}")
+            check(read(installed) == read(os.path.join(args.source_dir, "deploy", "foxglove",
+                                                       "sextant.json")), "a stale layout copy")
+            print(f"layout: {node_check(args, 'layout', installed, out)}")
             ratio = os.path.getsize(os.path.join(out, "run.mcap")) / csv_bytes(out)
             check(ratio <= 0.5, f"fig12: run.mcap is {ratio:.3f} of the CSVs (at most 0.5)")
             check(facts["chunks"] >= 4, f"fig12: {facts['chunks']} chunks (the seek needs several)")
