@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Installs every system package Sextant needs, from Debian (bookworm). Idempotent and
+# Installs every system package Sextant needs, from Debian (bookworm), and the npm packages of
+# the tests' MCAP reader (tests/mcap, pinned by its package-lock.json). Idempotent and
 # non-interactive: packages already present are left alone.
 set -euo pipefail
+cd "$(dirname "$0")/.."
 
 packages=(
   build-essential cmake ninja-build pkg-config git
@@ -10,6 +12,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libsuitesparse-dev
+  libzstd-dev libdeflate-dev  # run.mcap: zstd chunks, CRC-32 (docs/recording.md)
+  nodejs npm  # the tests' independent MCAP reader (tests/mcap)
   python3 python3-matplotlib python3-numpy python3-yaml
   iproute2 nftables procps
   openssl  # the credentials of run --secure and security init (docs/security.md)
@@ -22,14 +26,26 @@ for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 
-if [ ${#missing[@]} -eq 0 ]; then
-  echo "install-deps: all ${#packages[@]} packages already installed"
-  exit 0
+# Node.js may come from elsewhere than Debian (NodeSource, nvm): a working node and npm will do.
+if command -v node >/dev/null && command -v npm >/dev/null; then
+  kept=()
+  for p in "${missing[@]}"; do [ "$p" = nodejs ] || [ "$p" = npm ] || kept+=("$p"); done
+  missing=("${kept[@]}")
 fi
 
-SUDO=""
-[ "$(id -u)" -eq 0 ] || SUDO="sudo"
-export DEBIAN_FRONTEND=noninteractive
-echo "install-deps: installing ${missing[*]}"
-$SUDO apt-get update -q
-$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages already installed"
+else
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  echo "install-deps: installing ${missing[*]}"
+  $SUDO apt-get update -q
+  $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+# The tests read run.mcap with the MCAP project's own reader (tests/mcap/package-lock.json).
+if [ ! -d tests/mcap/node_modules ] || [ tests/mcap/package-lock.json -nt tests/mcap/node_modules ]; then
+  echo "install-deps: npm ci --prefix tests/mcap"
+  npm ci --prefix tests/mcap --no-audit --no-fund
+fi
