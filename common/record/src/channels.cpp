@@ -240,7 +240,7 @@ void color(std::string& out, std::string_view rgba) {
 
 // Colours as the rest of "r":..,"g":..,"b":..,"a":..
 constexpr std::string_view kAgentColor = "0.12,\"g\":0.47,\"b\":0.71,\"a\":1";
-constexpr std::string_view kLabelColor = "1,\"g\":1,\"b\":1,\"a\":1";
+constexpr std::string_view kLabelColor = "1,\"g\":1,\"b\":1,\"a\":1";  // white
 constexpr std::string_view kEdgeColor = "0.6,\"g\":0.6,\"b\":0.6,\"a\":1";
 constexpr std::string_view kTargetColor = "1,\"g\":0.6,\"b\":0,\"a\":0.35";
 constexpr std::string_view kAxisColors[3] = {"1,\"g\":0,\"b\":0,\"a\":1", "0,\"g\":1,\"b\":0,\"a\":1",
@@ -306,17 +306,25 @@ void edge_lines(std::string& out, const RunInfo& run, std::string_view pose,
   out += "]}"sv;
 }
 
-/// x rounded to `digits` decimals (k / 10^m, the double nearest the decimal k 10^-m, whose
-/// shortest text is short).
-double rounded(double x, double digits) {
-  const double p10 = std::pow(10.0, std::clamp(digits, 0.0, 22.0));
-  return std::round(x * p10) / p10;
-}
+/// x rounded to m decimals, given 10^m (k / 10^m, the double nearest the decimal k 10^-m,
+/// whose shortest text is short).
+double rounded(double x, double p10) { return std::round(x * p10) / p10; }
+
+/// 10^m for m decimals, m within [0, 22] (where 10^m is exact).
+double power_of_ten(double m) { return std::pow(10.0, std::clamp(m, 0.0, 22.0)); }
 
 void entity_end(std::string& out) { out += ",\"triangles\":[],\"texts\":["sv; }
 
+/// The ghost's points of the last row (its scale to three digits): the same text while the
+/// scale stays within them.
+struct GhostPoints {
+  double scale = std::numeric_limits<double>::quiet_NaN();
+  double p10 = 0.0;
+  std::string text;
+};
+
 void formation_message(const RunInfo& run, const Row& row, const PoseTexts& poses,
-                       std::string& out) {
+                       std::string& out, GhostPoints& ghost) {
   const int n = static_cast<int>(row.p_W.cols());
   std::string time;
   json::time(time, log_time_ns(row.t));
@@ -328,13 +336,14 @@ void formation_message(const RunInfo& run, const Row& row, const PoseTexts& pose
   json::number(thickness, two_digits(0.12 * diameter));
   const bool axes = run.law == "frameless";
   // What follows an agent's pose in its axes: the same for every agent.
+  // The axes' points: the origin and the tips of e_x, e_y (and e_z in 3-D), each line from
+  // the origin (white, inside the sphere) to its tip (red, green, blue).
   std::string axes_tail = ",\"thickness\":";
   axes_tail += thickness;
-  axes_tail += ",\"scale_invariant\":false,\"points\":["sv;
+  axes_tail += ",\"scale_invariant\":false,\"points\":[{\"x\":0,\"y\":0,\"z\":0}"sv;
   const int count = run.dimension == 2 ? 2 : 3;
   for (int k = 0; k < count; ++k) {
-    if (k) axes_tail += ',';
-    axes_tail += "{\"x\":0,\"y\":0,\"z\":0},{\"x\":"sv;
+    axes_tail += ",{\"x\":"sv;
     axes_tail += k == 0 ? axis : "0";
     axes_tail += ",\"y\":"sv;
     axes_tail += k == 1 ? axis : "0";
@@ -343,15 +352,14 @@ void formation_message(const RunInfo& run, const Row& row, const PoseTexts& pose
     axes_tail += '}';
   }
   axes_tail += "],\"color\":"sv;
-  color(axes_tail, kAxisColors[0]);
+  color(axes_tail, kLabelColor);
   axes_tail += ",\"colors\":["sv;
+  color(axes_tail, kLabelColor);
   for (int k = 0; k < count; ++k) {
-    if (k) axes_tail += ',';
-    color(axes_tail, kAxisColors[k]);
     axes_tail += ',';
     color(axes_tail, kAxisColors[k]);
   }
-  axes_tail += "],\"indices\":[]}"sv;
+  axes_tail += count == 2 ? "],\"indices\":[0,1,0,2]}"sv : "],\"indices\":[0,1,0,2,0,3]}"sv;
 
   out.clear();
   out += "{\"deletions\":[],\"entities\":["sv;
@@ -429,17 +437,21 @@ void formation_message(const RunInfo& run, const Row& row, const PoseTexts& pose
   pose += "}}"sv;
   const double magnitude =
       row.scale > 0.0 && std::isfinite(row.scale) ? std::floor(std::log10(row.scale)) : 0.0;
-  const double scale = rounded(row.scale, 2.0 - magnitude);  // three significant digits
-  points.clear();
-  for (int i = 0; i < n && i < run.target.cols(); ++i) {
-    if (i) points += ',';
-    const Eigen::Vector3d p = scale * run.target.col(i);
-    point(points, rounded(p.x(), 6.0 - magnitude), rounded(p.y(), 6.0 - magnitude),
-          rounded(p.z(), 6.0 - magnitude));
+  const double scale = rounded(row.scale, power_of_ten(2.0 - magnitude));  // three digits
+  const double p10 = power_of_ten(6.0 - magnitude);
+  if (!(scale == ghost.scale && p10 == ghost.p10)) {
+    ghost.scale = scale;
+    ghost.p10 = p10;
+    ghost.text.clear();
+    for (int i = 0; i < n && i < run.target.cols(); ++i) {
+      if (i) ghost.text += ',';
+      const Eigen::Vector3d p = scale * run.target.col(i);
+      point(ghost.text, rounded(p.x(), p10), rounded(p.y(), p10), rounded(p.z(), p10));
+    }
   }
   entity_start(out, time, "target");
   out += "],\"cylinders\":[],\"lines\":["sv;
-  edge_lines(out, run, pose, points, thickness, kTargetColor);
+  edge_lines(out, run, pose, ghost.text, thickness, kTargetColor);
   out += ']';
   entity_end(out);
   out += "],\"models\":[]}]}"sv;
@@ -468,7 +480,8 @@ void encode_agents(const Row& row, std::string& out) {
 void encode_formation(const RunInfo& run, const Row& row, std::string& out) {
   PoseTexts poses;
   make_pose_texts(row, poses);
-  formation_message(run, row, poses, out);
+  GhostPoints ghost;
+  formation_message(run, row, poses, out, ghost);
 }
 
 void encode_errors(const Row& row, std::string& out) {
@@ -578,8 +591,15 @@ std::map<std::string, std::string> run_metadata(const RunInfo& run) {
           {"edges", edges.dump()}};
 }
 
+struct RunChannels::Cache {
+  PoseTexts poses;
+  GhostPoints ghost;
+};
+
+RunChannels::~RunChannels() = default;
+
 RunChannels::RunChannels(ChannelSink& sink, RunInfo run)
-    : sink_(sink), run_(std::move(run)), tracker_(run_.agents) {
+    : sink_(sink), run_(std::move(run)), tracker_(run_.agents), cache_(std::make_unique<Cache>()) {
   for (const Channel& channel : run_channels(run_)) {
     ids_[channel.topic] = sink_.add_channel(channel);
   }
@@ -604,11 +624,11 @@ ChannelId RunChannels::channel(const std::string& topic) const {
 void RunChannels::row(const Row& row, std::uint64_t publish_time_ns) {
   const std::uint64_t log = log_time_ns(row.t);
   const std::uint64_t publish = publish_time_ns ? publish_time_ns : log;
-  PoseTexts poses;
+  PoseTexts& poses = cache_->poses;
   make_pose_texts(row, poses);
   agents_message(row, poses, buffer_);
   sink_.write(agents_, log, publish, buffer_);
-  formation_message(run_, row, poses, buffer_);
+  formation_message(run_, row, poses, buffer_, cache_->ghost);
   sink_.write(formation_, log, publish, buffer_);
   encode_errors(row, buffer_);
   sink_.write(errors_, log, publish, buffer_);

@@ -1,5 +1,7 @@
 #include "sextant/record/recording_thread.h"
 
+#include <pthread.h>
+
 #include <exception>
 
 namespace sextant::record {
@@ -47,6 +49,7 @@ void RecordingThread::metadata(std::string name, std::map<std::string, std::stri
 }
 
 void RecordingThread::loop() {
+  ::pthread_setname_np(::pthread_self(), "sextant-mcap");  // in top, perf and gdb
   std::unique_lock<std::mutex> lock(mutex_);
   for (;;) {
     changed_.wait(lock, [&] { return stopping_ || !queue_.empty(); });

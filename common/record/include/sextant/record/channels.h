@@ -35,6 +35,7 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
@@ -188,6 +189,7 @@ std::map<std::string, std::string> run_metadata(const RunInfo& run);
 class RunChannels {
  public:
   RunChannels(ChannelSink& sink, RunInfo run);
+  ~RunChannels();
   /// /formation, /agents, /errors of a recorded row; the first row also starts /status.
   void row(const Row& row, std::uint64_t publish_time_ns = 0);
   /// /events of an events.jsonl line at scenario time t (its "t" is the line's own), and the
@@ -212,6 +214,8 @@ class RunChannels {
   ChannelId sensing_ = 0, command_ = 0;
   StatusTracker tracker_;
   std::string buffer_;  // the message being encoded, reused
+  struct Cache;         // what one row's messages share and the next row may reuse
+  std::unique_ptr<Cache> cache_;
 };
 
 }  // namespace sextant::record
