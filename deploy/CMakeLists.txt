@@ -2,7 +2,7 @@
 # Installed to <prefix>/share/sextant; the build tree gets the same layout in
 # build/share/sextant, so that programs find their data beside themselves (sextant::app
 # data_dir()) in both, never through a path of the source tree.
-set(SEXTANT_DATA_SUBDIRS profiles scenarios formations plots)
+set(SEXTANT_DATA_SUBDIRS profiles scenarios formations plots foxglove)
 set(SEXTANT_DATA_BUILD_DIR ${PROJECT_BINARY_DIR}/share/sextant)
 set(outputs)
 foreach(subdir IN LISTS SEXTANT_DATA_SUBDIRS)
@@ -36,4 +36,5 @@ install(EXPORT sextantTargets NAMESPACE sextant:: DESTINATION ${SEXTANT_INSTALL_
 install(FILES ${PROJECT_BINARY_DIR}/cmake/sextantConfig.cmake
   ${PROJECT_BINARY_DIR}/cmake/sextantConfigVersion.cmake
   ${PROJECT_SOURCE_DIR}/cmake/FindSuiteSparseQR.cmake
+  ${PROJECT_SOURCE_DIR}/cmake/FindLibdeflate.cmake
   DESTINATION ${SEXTANT_INSTALL_CMAKEDIR} COMPONENT development)

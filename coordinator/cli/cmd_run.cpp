@@ -106,7 +106,8 @@ void add_run(CLI::App& app, Context& context) {
   auto options = std::make_shared<RunOptions>();
   CLI::App* run = app.add_subcommand(
       "run", "Run a scenario distributed over DDS: the world and one process per agent "
-             "(loopback by default); writes the same outputs as `sim` into --out");
+             "(loopback by default); writes the same outputs as `sim` into --out, run.mcap with "
+             "the DDS exchange too");
   run->add_option("scenario", options->scenario, "Scenario file (YAML)")->required();
   run->add_option("--out", options->out, "Output directory (default out/<scenario>-run)");
   add_domain_option(*run, *options, Command::kRun);
@@ -160,6 +161,7 @@ void add_run(CLI::App& app, Context& context) {
     request.profile = options->profile;
     request.start_timeout_s = options->start_timeout_s;
     request.record_commands = options->record_commands;
+    request.no_mcap = options->no_mcap;
     request.kill_processes = options->kill_processes;
     request.quiet = options->quiet;
     request.json = options->json;
@@ -180,7 +182,7 @@ void add_run(CLI::App& app, Context& context) {
     require_rigid_target(planned.scenario.formation, options->allow_flexible);
     warn_unless_assumption_2(planned.scenario);
     const std::string& out = request.out;
-    std::filesystem::create_directories(out);
+    prepare_out_dir(out);  // exit 2 before any process starts
     // A stale summary must not pass for this run's.
     std::filesystem::remove(out + "/summary.json");
     if (options->keep_credentials && !request.secure) {

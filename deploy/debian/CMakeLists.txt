@@ -147,7 +147,8 @@ This package holds the static libraries, the headers and the CMake package
 build agent programs with a control law of one's own, run as every agent
 of `sextant run --agent-program`.")
 set(SEXTANT_DEV_DEPENDS "sextant (= ${PROJECT_VERSION})" "libeigen3-dev (>= 3.4)"
-  libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libsuitesparse-dev)
+  libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libsuitesparse-dev
+  libzstd-dev libdeflate-dev)
 if(SEXTANT_BUILD_DDS)
   list(APPEND SEXTANT_DEV_DEPENDS libfastrtps-dev libfastcdr-dev)
 endif()

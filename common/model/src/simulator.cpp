@@ -45,8 +45,10 @@ SimulationResult simulate(const Scenario& scenario, const StepObserver& observer
 }
 
 RecordedSimulation record_simulation(const Scenario& scenario, const std::string& out,
-                                     const StepObserver& observer) {
-  RunRecorder recorder(scenario, out, "sim");
+                                     const StepObserver& observer, bool mcap) {
+  RecorderOptions recording;
+  recording.mcap = mcap;
+  RunRecorder recorder(scenario, out, "sim", recording);
   const long steps = scenario.steps();
   recorder.event({{"event", "start"}, {"mode", "sim"}, {"agents", scenario.agents()},
                   {"steps", steps}},

@@ -174,6 +174,7 @@ launcher::RunPlan processes(const RunPlan& plan, const RunRequest& request,
   if (request.quiet) run.world.push_back("--quiet");
   if (request.json) run.world.push_back("--json");
   if (request.record_commands) run.world.push_back("--record-commands");
+  if (request.no_mcap) run.world.push_back("--no-mcap");
   const std::string agent_program = plan.agent_program.empty()
                                         ? app::sibling_executable("sextant-agent").string()
                                         : plan.agent_program;

@@ -45,10 +45,11 @@ struct RecordedSimulation {
 
 /// The reference run of `sextant sim` (and of `campaign`'s variants and the Python module's
 /// simulate): simulate() recorded into `out` by a RunRecorder in mode "sim" (trajectory.csv,
-/// errors.csv, events.jsonl, summary.json). `observer` (may be empty) is told of every step
-/// after the recorder (progress lines); returning false stops the run there, recorded so far.
-/// Throws InputError for faults with the rk4 integrator or an `out` that cannot be written.
+/// errors.csv, events.jsonl, summary.json, and run.mcap unless `mcap` is false). `observer`
+/// (may be empty) is told of every step after the recorder (progress lines); returning false
+/// stops the run there, recorded so far. Throws InputError for faults with the rk4 integrator
+/// or an `out` that cannot be written.
 RecordedSimulation record_simulation(const Scenario& scenario, const std::string& out,
-                                     const StepObserver& observer = nullptr);
+                                     const StepObserver& observer = nullptr, bool mcap = true);
 
 }  // namespace sextant

@@ -25,6 +25,7 @@ struct RunRequest {
   std::string profile;
   double start_timeout_s = 0.0;    // 0: default_start_timeout_s(agents)
   bool record_commands = false;
+  bool no_mcap = false;            // --no-mcap: the world writes no run.mcap
   bool kill_processes = false;     // scripted kills end the agent's process (realtime only)
   bool quiet = false;
   bool json = false;
