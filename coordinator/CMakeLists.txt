@@ -1,6 +1,9 @@
 # coordinator/: the launcher (processes of a run), the simulated world (sextant-world) and the
-# user's CLI (sextant).
+# user's CLI (sextant), and the server of `sextant view`.
 add_subdirectory(launcher)
+if(SEXTANT_BUILD_VIEW)
+  add_subdirectory(view)
+endif()
 if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
   add_subdirectory(world)
 endif()

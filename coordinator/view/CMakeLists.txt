@@ -1,0 +1,8 @@
+# sextant::view: the server of `sextant view` (Boost.Beast from Debian's Boost 1.74, header
+# only): the Foxglove WebSocket protocol as values, the HTTP + WebSocket server, the replay
+# player over a recording. No DDS; the live source (DDS telemetry -> channels) is in live/.
+find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
+sextant_library(view INTERNAL
+  PUBLIC sextant::base nlohmann_json::nlohmann_json
+  PRIVATE spdlog::spdlog Boost::headers Threads::Threads)
