@@ -543,7 +543,14 @@ std::vector<Channel> run_channels(const RunInfo& run) {
 std::map<std::string, std::string> run_metadata(const RunInfo& run) {
   nlohmann::json edges = nlohmann::json::array();
   for (const auto& [tail, head] : run.edges) edges.push_back({tail, head});
+  // The normalised target p*, one [x, y, z] per agent: what a viewer needs to tell each edge's
+  // bearing error g*_ij = (p*_j - p*_i)/|p*_j - p*_i| (sextant view colours the edges by it).
+  nlohmann::json target = nlohmann::json::array();
+  for (int i = 0; i < run.target.cols(); ++i) {
+    target.push_back({run.target(0, i), run.target(1, i), run.target(2, i)});
+  }
   return {{"scenario", run.scenario},
+          {"target", target.dump()},
           {"mode", run.mode},
           {"law", run.law},
           {"dimension", std::to_string(run.dimension)},

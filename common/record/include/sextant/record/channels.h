@@ -180,7 +180,7 @@ int log_level(const nlohmann::json& line);
 /// The run's channels, in the order RunChannels adds them (the /dds ones when run.dds).
 std::vector<Channel> run_channels(const RunInfo& run);
 /// The metadata "sextant.run": scenario, mode, law, dimension, agents, dt, steps,
-/// record_every, edges (JSON).
+/// record_every, edges (JSON), target (JSON: the normalised p*, [x, y, z] per agent).
 std::map<std::string, std::string> run_metadata(const RunInfo& run);
 
 /// The run's channels on a sink: adds them (and the "sextant.run" metadata) when made, then
