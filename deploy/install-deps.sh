@@ -15,7 +15,11 @@ packages=(
   openssl  # the credentials of run --secure and security init (docs/security.md)
   dpkg-dev file  # cpack -G DEB: dpkg-shlibdeps, and file to find the programs
   clang-14 libclang-rt-14-dev  # the sanitizer and libFuzzer build of .ci/run (docs/security.md)
+  libboost-dev chromium  # sextant view: Boost.Beast (1.74), and the headless browser of its tests
 )
+# Node and npm for web/ (the page's three.js and uPlot, the view's test clients): Debian's,
+# unless a node is installed already.
+command -v npm > /dev/null 2>&1 || packages+=(nodejs npm)
 
 missing=()
 for p in "${packages[@]}"; do
@@ -24,12 +28,21 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages already installed"
-  exit 0
+else
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  echo "install-deps: installing ${missing[*]}"
+  $SUDO apt-get update -q
+  $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 
-SUDO=""
-[ "$(id -u)" -eq 0 ] || SUDO="sudo"
-export DEBIAN_FRONTEND=noninteractive
-echo "install-deps: installing ${missing[*]}"
-$SUDO apt-get update -q
-$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+# The npm packages of web/, exactly as package-lock.json pins them (docs/view.md).
+web="$(cd "$(dirname "$0")/.." && pwd)/web"
+if ! cmp -s "$web/package-lock.json" "$web/node_modules/.package-lock.json.installed" 2>/dev/null; then
+  echo "install-deps: npm ci in web/"
+  (cd "$web" && npm ci --no-audit --no-fund --loglevel=error)
+  cp "$web/package-lock.json" "$web/node_modules/.package-lock.json.installed"
+else
+  echo "install-deps: web/node_modules matches web/package-lock.json"
+fi

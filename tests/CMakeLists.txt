@@ -164,3 +164,46 @@ endif()
 if(SEXTANT_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# `sextant view` (issue 17, docs/view.md). Unit: the Foxglove protocol's messages, the replay's
+# reading of run.mcap. CLI: bad input (view_cli_test, label cli). Label view: the Foxglove
+# project's own client (@foxglove/ws-protocol) and headless Chromium (Debian's chromium,
+# playwright-core) against `sextant view` of a recorded run, and of live runs on domains 80
+# (ws_live), 81 (page_live) and 82 (ws_live_secure), which no other test uses.
+if(SEXTANT_BUILD_VIEW)
+  foreach(name foxglove_protocol_test recorded_channels_test)
+    sextant_test(${name} SOURCES unit/view/${name}.cpp LIBS sextant::view LABELS unit)
+  endforeach()
+  if(TARGET view_cli_test)
+    target_compile_definitions(view_cli_test PRIVATE SEXTANT_HAVE_VIEW_TESTS=1)
+  endif()
+  find_program(SEXTANT_NODE node)
+  set(web_dir ${PROJECT_SOURCE_DIR}/web)
+  set(view_work ${CMAKE_CURRENT_BINARY_DIR}/view)
+  set(view_scenario ${PROJECT_SOURCE_DIR}/deploy/scenarios/fig12_frameless_3d.yaml)
+  add_test(NAME view.recorded_run
+    COMMAND $<TARGET_FILE:sextant> sim ${view_scenario} --out ${view_work}/fig12 --quiet --no-plot)
+  set_tests_properties(view.recorded_run PROPERTIES FIXTURES_SETUP view_run LABELS view)
+  add_test(NAME view.ws_replay
+    COMMAND ${SEXTANT_NODE} ${web_dir}/test/ws_client_test.mjs --sextant $<TARGET_FILE:sextant>
+      --replay ${view_work}/fig12)
+  add_test(NAME view.page_replay
+    COMMAND ${SEXTANT_NODE} ${web_dir}/test/page_test.mjs --sextant $<TARGET_FILE:sextant>
+      --replay ${view_work}/fig12 --screenshots ${view_work}/screenshots)
+  set_tests_properties(view.ws_replay view.page_replay PROPERTIES FIXTURES_REQUIRED view_run
+    LABELS view TIMEOUT 120)
+  if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
+    add_test(NAME view.ws_live
+      COMMAND ${SEXTANT_NODE} ${web_dir}/test/ws_client_test.mjs --sextant $<TARGET_FILE:sextant>
+        --live ${view_scenario} --run-dir ${view_work}/live --domain 80)
+    add_test(NAME view.page_live
+      COMMAND ${SEXTANT_NODE} ${web_dir}/test/page_test.mjs --sextant $<TARGET_FILE:sextant>
+        --live ${view_scenario} --run-dir ${view_work}/page_live --domain 81
+        --screenshots ${view_work}/screenshots)
+    add_test(NAME view.ws_live_secure
+      COMMAND ${SEXTANT_NODE} ${web_dir}/test/ws_client_test.mjs --sextant $<TARGET_FILE:sextant>
+        --live ${view_scenario} --run-dir ${view_work}/live_secure --domain 82 --secure 1)
+    set_tests_properties(view.ws_live view.page_live view.ws_live_secure PROPERTIES
+      LABELS "view;dds;integration" TIMEOUT 180)
+  endif()
+endif()

@@ -50,6 +50,8 @@ struct RunOptions : RunOutputOptions, ProcessOptions {
   std::string discovery = "auto";  // --discovery: auto, simple, server
   std::string discovery_address;   // --discovery-address: where the world's server listens
   std::string topics = "auto";     // --topics: auto, shared, per-agent
+  CLI::Option* view = nullptr;     // --view [P]: watch the run live (cmd_view.cpp)
+  std::string view_port;
 };
 
 /// Above this many agents `run --discovery auto` (the default) discovers through the world's
@@ -296,6 +298,12 @@ void add_run(CLI::App& app, Context& context) {
                       "credentials under --out and removes them at the end; with DIR it uses "
                       "the set of `sextant security init DIR`")
           ->expected(0, 1);
+#ifdef SEXTANT_HAVE_VIEW
+  options->view = run->add_option("--view", options->view_port,
+                                  "Watch the run live in a web page and in Foxglove on port P "
+                                  "(default 8765) of 127.0.0.1 (docs/view.md)")
+                      ->expected(0, 1);
+#endif
   run->add_flag("--keep-credentials", options->keep_credentials,
                 "Keep the credentials `run --secure` made (it prints where)");
   run->callback([options, &context] {
@@ -334,8 +342,21 @@ void add_run(CLI::App& app, Context& context) {
     }
     std::optional<RunCredentials> credentials;
     if (options->secure->count() > 0) credentials.emplace(*options, scenario.agents(), out);
+#ifdef SEXTANT_HAVE_VIEW
+    std::shared_ptr<RunView> view;
+    if (options->view && options->view->count() > 0) {
+      view = start_run_view({options->view_port, options->scenario, mode_name(scenario.runtime.mode),
+                             domain, out, options->profile_file, options->profile,
+                             credentials ? credentials->dir() : "",
+                             use_discovery_server(*options, scenario.agents()),
+                             options->discovery_address});
+    }
+#endif
     context.exit_code = launcher::supervise(
         plan_run(*options, scenario, domain, out, credentials ? credentials->dir() : ""));
+#ifdef SEXTANT_HAVE_VIEW
+    view.reset();  // the run ended: `sextant view OUT` replays it
+#endif
     if (!std::filesystem::exists(out + "/summary.json")) {
       std::cerr << "sextant: run failed: the world wrote no summary (see above)" << std::endl;
       context.exit_code = context.exit_code == 0 ? 1 : context.exit_code;

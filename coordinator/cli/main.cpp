@@ -14,6 +14,9 @@ int main(int argc, char** argv) {
   sextant::cli::add_campaign(cli, context);
   sextant::cli::add_generate(cli, context);
   sextant::cli::add_bench(cli, context);
+#ifdef SEXTANT_HAVE_VIEW
+  sextant::cli::add_view(cli, context);
+#endif
 #ifdef SEXTANT_HAVE_DDS
   sextant::cli::add_run(cli, context);
   sextant::cli::add_monitor(cli, context);

@@ -9,7 +9,7 @@
 import * as THREE from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
 import uPlot from "./vendor/uPlot.esm.js";
-import { decodeFormation, decodePoses, decodeErrors, decodeStatus, decodeLog } from "./channels.js";
+import { decodeRun, decodeFormation, decodePoses, decodeErrors, decodeStatus, decodeLog } from "./channels.js";
 
 const $ = (id) => document.getElementById(id);
 
@@ -23,13 +23,15 @@ const view = {
   agents: 0,
   frames: 0,           // frames rendered
   poses: [],           // [{p: [x, y, z], q: [w, x, y, z]}], world frame, by agent id
-  formation: null,     // {dimension, law, edges, target}
+  formation: null,     // the run: {scenario, mode, law, dimension, agents, edges, target p*}
+  ghost: null,         // the target formation where /formation places it, per agent
   edgeErrors: [],      // per edge, max of both ends of |g_ij - g*_ij| (the law's frame)
   bearing: [[], []],   // t, error
   sync: [[], []],
   events: [],
-  status: null,
-  latency: [],         // ms from the world's publish time to this page's render (live)
+  statuses: [],        // /status by agent
+  faults: new Map(),   // active scripted faults (fault_start .. fault_end of /events)
+  renders: [],         // per /agents message: {logTime, received, rendered} (wall ms)
   playback: null,
 };
 window.sextantView = view;
@@ -104,7 +106,7 @@ function buildScene(n) {
     color: 0x888888, dashSize: r * 1.5, gapSize: r, transparent: true, opacity: 0.6 }));
   ghostEdges.frustumCulled = false;
   scene.add(ghostEdges);
-  ghostMesh.visible = ghostEdges.visible = !!(view.formation && view.formation.target);
+  ghostMesh.visible = ghostEdges.visible = true;
   sceneState.framed = false;
 }
 
@@ -158,40 +160,27 @@ function edgeErrors() {
   });
 }
 
-// The ghost: p* placed on the formation now (same centroid and size), turned by the agents'
-// mean attitude under the frameless law (its formation converges to Q* p*, Q* the common
-// attitude), unturned under the global law (the target is in the world frame).
 function ghostPositions() {
-  const f = view.formation, poses = view.poses, n = poses.length;
-  if (!f || !f.target || f.target.length !== n || n === 0) return null;
-  const c = [0, 0, 0], cs = [0, 0, 0];
-  for (let i = 0; i < n; ++i) for (let k = 0; k < 3; ++k) {
-    c[k] += poses[i].p[k] / n; cs[k] += f.target[i][k] / n;
-  }
-  let s = 0, ss = 0;
-  for (let i = 0; i < n; ++i) { s += dist(poses[i].p, c) ** 2; ss += dist(f.target[i], cs) ** 2; }
-  const scale = ss > 0 ? Math.sqrt(s / ss) : 1;
-  let q = [1, 0, 0, 0];
-  if (f.law !== "global") {
-    q = [0, 0, 0, 0];
-    for (const pose of poses) {
-      const sign = (pose.q[0] * poses[0].q[0] + pose.q[1] * poses[0].q[1] + pose.q[2] * poses[0].q[2] +
-                    pose.q[3] * poses[0].q[3]) < 0 ? -1 : 1;
-      for (let k = 0; k < 4; ++k) q[k] += sign * pose.q[k];
-    }
-    const l = Math.hypot(...q) || 1;
-    q = q.map((x) => x / l);
-  }
-  return f.target.map((p) => {
-    const r = rotate(q, [p[0] - cs[0], p[1] - cs[1], p[2] - cs[2]]);
-    return [c[0] + scale * r[0], c[1] + scale * r[1], c[2] + scale * r[2]];
-  });
+  const n = view.poses.length;
+  return view.ghost && view.ghost.length === n ? view.ghost : null;
 }
-
 function updateScene() {
   const poses = view.poses, n = poses.length;
   if (n === 0) return;
-  if (n !== sceneState.n) buildScene(n);
+  if (n !== sceneState.n) {
+    // Sizes relative to the formation as it is now: its median edge, else its extent.
+    const edgeList = view.formation ? view.formation.edges : [];
+    const lengths = edgeList.filter(([i, j]) => i < n && j < n)
+      .map(([i, j]) => dist(poses[i].p, poses[j].p)).sort((x, y) => x - y);
+    let size = lengths.length ? lengths[lengths.length >> 1] : 0;
+    if (!(size > 0)) {
+      const box = new THREE.Box3();
+      for (const { p } of poses) box.expandByPoint(tmpV.set(p[0], p[1], p[2]));
+      size = box.getSize(new THREE.Vector3()).length() / Math.max(1, Math.sqrt(n));
+    }
+    sceneState.radius = 0.08 * (size > 0 ? size : 1);
+    buildScene(n);
+  }
   const r = sceneState.radius, axis = r * 3;
   const ap = axes.geometry.attributes.position.array;
   tmpS.set(1, 1, 1);
@@ -304,7 +293,7 @@ view.pixelCheck = () => {
   return { agents, distinctColours: colours.size, backgroundShare: background / samples };
 };
 
-const pendingRender = [];  // wall-clock publish times (ms) of poses not yet drawn
+const pendingRender = [];  // indices into view.renders of poses not yet drawn
 function animate() {
   requestAnimationFrame(animate);
   resize();
@@ -317,9 +306,9 @@ function animate() {
   view.frames += 1;
   if (pendingRender.length) {
     const now = performance.timeOrigin + performance.now();
-    for (const published of pendingRender) view.latency.push(now - published);
-    if (view.latency.length > 10000) view.latency.splice(0, view.latency.length - 10000);
+    for (const k of pendingRender) view.renders[k].rendered = now;
     pendingRender.length = 0;
+    if (view.renders.length > 20000) view.renders.splice(0, 10000);
   }
 }
 requestAnimationFrame(animate);
@@ -348,15 +337,22 @@ const positive = (x) => (x > 0 ? x : 1e-17);  // log axis: an exact zero drawn a
 
 // ---------------------------------------------------------------- tables
 function renderStatus() {
-  const s = view.status;
-  if (!s) return;
   const body = $("agents-table").tBodies[0];
-  const rows = s.agents.slice(0, 512).map((a) => {
-    const cls = a.state === "lost" ? "lost" : (a.late || a.missing) ? "warn" : "";
-    const faults = (a.faults || []).join(", ");
-    return `<tr class="${cls}"><td>${a.agent}</td><td>${a.state}</td><td>${a.late ?? "-"}</td>` +
-           `<td>${a.missing ?? "-"}</td><td>${faults}</td></tr>`;
-  });
+  const faults = new Map();
+  for (const f of view.faults.values()) {
+    if (f.agent === undefined) continue;
+    faults.set(f.agent, [...(faults.get(f.agent) || []), f.kind]);
+  }
+  const global = [...view.faults.values()].filter((f) => f.agent === undefined).map((f) => `${f.kind} ${f.topic || ""}`.trim());
+  const n = Math.max(view.agents, view.statuses.length);
+  const rows = [];
+  for (let i = 0; i < Math.min(n, 512); ++i) {
+    const a = view.statuses[i] || { agent: i, state: "-", late: "-", missing: "-" };
+    const active = [...(faults.get(i) || []), ...global].join(", ");
+    const cls = a.state === "lost" ? "lost" : (a.late || a.missing || a.state === "frozen") ? "warn" : "";
+    rows.push(`<tr class="${cls}"><td>${i}</td><td>${a.state}</td><td>${a.late}${a.stale ? ` (+${a.stale} stale)` : ""}</td>` +
+              `<td>${a.missing}</td><td>${active}</td></tr>`);
+  }
   body.innerHTML = rows.join("");
 }
 function renderEvents() {
@@ -389,31 +385,40 @@ setInterval(() => {
 }, 500);
 
 // ---------------------------------------------------------------- the channels
+function useRun(run) {
+  view.formation = run;
+  view.mode = run.source;
+  view.scenario = run.scenario;
+  useDimension(run.dimension);
+  sceneState.n = -1;  // rebuild: edges and sizes changed
+  sceneState.dirty = true;
+  readout();
+}
+
+let renderStatusSoon = false;
+setInterval(() => { if (renderStatusSoon) { renderStatusSoon = false; renderStatus(); } }, 250);
+
 const handlers = {
   "/formation": (data) => {
-    view.formation = decodeFormation(data);
-    if (!view.formation) return;
-    useDimension(view.formation.dimension);
-    if (view.formation.target) {
-      const t = view.formation.target;
-      const lengths = view.formation.edges.map(([i, j]) => dist(t[i], t[j])).sort((a, b) => a - b);
-      const median = lengths.length ? lengths[lengths.length >> 1] : 1;
-      sceneState.radius = 0.06 * median;
+    const f = decodeFormation(data);
+    view.ghost = f.ghost;
+    if (view.formation && !view.formation.edges.length && f.edges.length) {
+      view.formation.edges = f.edges;
+      sceneState.n = -1;
     }
-    if (view.formation.scenario) view.scenario = view.formation.scenario;
-    sceneState.n = -1;  // rebuild: edges and sizes changed
     sceneState.dirty = true;
-    readout();
   },
   "/agents": (data, logTime) => {
     const poses = decodePoses(data);
     view.poses = poses;
-    view.agents = poses.length;
     view.t = Number(logTime) / 1e9;
+    if (poses.length !== view.agents) { view.agents = poses.length; renderStatusSoon = true; }
     rtfWindow.push({ wall: performance.now(), t: view.t });
     while (rtfWindow.length > 2 && rtfWindow[rtfWindow.length - 1].wall - rtfWindow[0].wall > 2000) {
       rtfWindow.shift();
     }
+    view.renders.push({ logTime, received: performance.timeOrigin + performance.now() });
+    pendingRender.push(view.renders.length - 1);
     sceneState.dirty = true;
     readout();
   },
@@ -421,7 +426,6 @@ const handlers = {
     const e = decodeErrors(data);
     const t = Number(logTime) / 1e9;
     if (e.step !== undefined) view.step = e.step;
-    if (e.publishedMs !== undefined && view.mode === "live") pendingRender.push(e.publishedMs);
     const push = (series, value) => {
       const xs = series[0];
       if (xs.length && t <= xs[xs.length - 1]) {  // a seek back: keep what lies before t
@@ -436,16 +440,20 @@ const handlers = {
     readout();
   },
   "/status": (data) => {
-    view.status = decodeStatus(data);
-    if (view.status.step !== undefined) view.step = view.status.step;
-    renderStatus();
-    readout();
+    const s = decodeStatus(data);
+    view.statuses[s.agent] = s;
+    renderStatusSoon = true;
   },
   "/events": (data, logTime) => {
     const e = decodeLog(data);
     e.t = Number(logTime) / 1e9;
     while (view.events.length && view.events[view.events.length - 1].t > e.t) view.events.pop();
     view.events.push(e);
+    const line = e.line || {};
+    const key = `${line.kind}/${line.agent}/${line.topic}/${line.at}`;
+    if (line.event === "fault_start") view.faults.set(key, line);
+    if (line.event === "fault_end") view.faults.delete(key);
+    renderStatusSoon = true;
     renderEvents();
   },
 };
@@ -469,10 +477,8 @@ function connect() {
     if (typeof event.data === "string") {
       const m = JSON.parse(event.data);
       if (m.op === "serverInfo") {
-        view.mode = (m.metadata && m.metadata.source) || "-";
-        if (m.metadata && m.metadata.scenario) view.scenario = m.metadata.scenario;
+        useRun(decodeRun(m.metadata || {}));
         $("playback").hidden = view.mode !== "replay";
-        readout();
       } else if (m.op === "advertise") {
         const subscriptions = [];
         for (const c of m.channels) {

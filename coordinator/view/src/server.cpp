@@ -63,6 +63,7 @@ struct ViewServer::Impl : std::enable_shared_from_this<ViewServer::Impl> {
   std::vector<Channel> channels;
   std::map<std::uint32_t, std::size_t> channel_index;
   PlaybackControl* control = nullptr;
+  std::function<nlohmann::json()> live_info;
   std::mutex channels_mutex;
   std::uint32_t next_channel_id = 0;  // under channels_mutex
   std::string server_info_text;
@@ -478,6 +479,14 @@ http::response<http::string_body> Impl::handle_http(
   std::string target(request.target());
   if (const auto query = target.find('?'); query != std::string::npos) target.resize(query);
   if (target == "/api/playback") return playback(request);
+  if (target == "/api/live" && live_info) {
+    http::response<http::string_body> response{http::status::ok, request.version()};
+    response.set(http::field::content_type, "application/json");
+    response.set(http::field::cache_control, "no-store");
+    response.keep_alive(request.keep_alive());
+    response.body() = live_info().dump();
+    return response;
+  }
   if (request.method() != http::verb::get && request.method() != http::verb::head) {
     return Http::error_response(request, http::status::method_not_allowed,
                                 "read-only: GET the page, or speak foxglove.websocket.v1\n");
@@ -543,6 +552,19 @@ ViewServer::ViewServer(ServerOptions options, std::vector<Channel> channels,
 }
 
 ViewServer::~ViewServer() { stop(); }
+
+void ViewServer::set_control(PlaybackControl* control) { impl_->control = control; }
+void ViewServer::set_live_info(std::function<nlohmann::json()> info) {
+  impl_->live_info = std::move(info);
+}
+
+void ViewServer::set_metadata(nlohmann::json metadata) {
+  net::post(impl_->io, [impl = impl_, metadata = std::move(metadata)] {
+    impl->options.metadata = metadata;
+    impl->server_info_text =
+        server_info(impl->options.name, impl->options.has_time, impl->options.metadata);
+  });
+}
 
 std::uint32_t ViewServer::add_channel(Channel channel) {
   std::uint32_t id = 0;

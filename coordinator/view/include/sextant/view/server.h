@@ -55,6 +55,17 @@ class ViewServer {
   /// returns its id (channel.id is ignored). Any thread.
   std::uint32_t add_channel(Channel channel);
 
+  /// What answers /api/playback (before start(); null: a live view).
+  void set_control(PlaybackControl* control);
+
+  /// What GET /api/live answers (a live view's recent publish times, for measuring latency);
+  /// unset: 404. Called on the I/O thread. Before start().
+  void set_live_info(std::function<nlohmann::json()> info);
+
+  /// Replaces serverInfo.metadata for the clients that connect from now on (a live run's
+  /// description, known once its first sample arrived). Any thread.
+  void set_metadata(nlohmann::json metadata);
+
   /// Starts the I/O thread (accepting clients).
   void start();
   /// Stops it: every connection is dropped. Idempotent; the destructor calls it.
