@@ -193,6 +193,7 @@ if(SEXTANT_BUILD_VIEW)
   set_tests_properties(view.ws_replay view.page_replay PROPERTIES FIXTURES_REQUIRED view_run
     LABELS view TIMEOUT 120)
   if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
+    set(view_scenario ${CMAKE_CURRENT_SOURCE_DIR}/data/view/live_cube.yaml)  # 12 s realtime
     add_test(NAME view.ws_live
       COMMAND ${SEXTANT_NODE} ${web_dir}/test/ws_client_test.mjs --sextant $<TARGET_FILE:sextant>
         --live ${view_scenario} --run-dir ${view_work}/live --domain 80)

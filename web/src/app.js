@@ -178,7 +178,7 @@ function updateScene() {
       for (const { p } of poses) box.expandByPoint(tmpV.set(p[0], p[1], p[2]));
       size = box.getSize(new THREE.Vector3()).length() / Math.max(1, Math.sqrt(n));
     }
-    sceneState.radius = 0.08 * (size > 0 ? size : 1);
+    sceneState.radius = 0.05 * (size > 0 ? size : 1);
     buildScene(n);
   }
   const r = sceneState.radius, axis = r * 3;
@@ -314,11 +314,14 @@ function animate() {
 requestAnimationFrame(animate);
 
 // ---------------------------------------------------------------- the plots (uPlot)
+// Log scale: the series holds log10 of the error on a linear axis labelled in decades (uPlot's
+// own log distribution loops on ranges of many decades with zeros in them).
 function makePlot(el, label, color) {
   return new uPlot({
     width: 420, height: 150,
-    scales: { x: { time: false }, y: { distr: 3 } },
-    axes: [{ label: "t [s]", size: 30 }, { size: 60, values: (u, v) => v.map((x) => x.toExponential(0)) }],
+    scales: { x: { time: false }, y: { range: (u, min, max) => [Math.floor(Math.min(min, max - 1)), Math.ceil(max)] } },
+    axes: [{ label: "t [s]", size: 30 },
+           { size: 55, incrs: [1, 2, 5, 10], values: (u, v) => v.map((x) => (x == null ? "" : `1e${Math.round(x)}`)) }],
     series: [{}, { label, stroke: color, width: 1.5, points: { show: false } }],
     legend: { show: false },
     cursor: { show: false },
@@ -333,7 +336,7 @@ setInterval(() => {
   plots.bearing.setData(view.bearing);
   plots.sync.setData(view.sync);
 }, 200);
-const positive = (x) => (x > 0 ? x : 1e-17);  // log axis: an exact zero drawn at the floor
+const positive = (x) => Math.log10(x > 1e-17 ? x : 1e-17);  // an exact zero at the floor
 
 // ---------------------------------------------------------------- tables
 function renderStatus() {

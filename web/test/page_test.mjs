@@ -51,7 +51,7 @@ async function replay() {
     const page = await browser.context.newPage();
     const logs = [];
     page.on("console", (m) => logs.push(m.text()));
-    page.on("pageerror", (e) => fail(`page error: ${e.message}`));
+    page.on("pageerror", (e) => fail(`page error: ${e.message} ${e.stack}`));
     await page.goto(view.url);
     const n = trajectory[0].poses.length;
     await waitFor("the page to draw the formation", () => page.evaluate((n) =>
@@ -94,7 +94,7 @@ async function live() {
   const browser = await openBrowser();
   try {
     const page = await browser.context.newPage();
-    page.on("pageerror", (e) => fail(`page error: ${e.message}`));
+    page.on("pageerror", (e) => fail(`page error: ${e.message} ${e.stack}`));
     await page.goto(run.url);
     await waitFor("the page to draw the live formation", () => page.evaluate(() =>
       window.sextantView && window.sextantView.agents > 0 && window.sextantView.frames > 5 &&

@@ -142,7 +142,7 @@ async function replay() {
 async function live() {
   // --live SCENARIO: `sextant run SCENARIO --view 0 --out --run-dir --domain --domain`; its
   // messages must arrive while it runs, and equal its trajectory.csv once it ended.
-  const extra = a.secure ? ["--secure", "--mode", "realtime"] : [];  // realtime: long enough to try a plain view
+  const extra = a.secure ? ["--secure"] : [];
   const run = await startRun(a.sextant, [a.live, "--out", a["run-dir"], "--domain", a.domain, ...extra]);
   const c = connect(run.url);
   await waitFor("advertised channels", () => c.state.channels.size > 0, 30000);
@@ -167,7 +167,8 @@ async function live() {
   const code = await run.exited;
   check(code === 0, `sextant run --view exited ${code}`);
   const got = c.state.byTopic["/agents"];
-  for (let k = 1; k < got.length; ++k) check(got[k].logTime > got[k - 1].logTime, "live poses not in time order");
+  // In time order; the world may send its last step twice (once more as finished).
+  for (let k = 1; k < got.length; ++k) check(got[k].logTime >= got[k - 1].logTime, `live poses not in time order at ${k}: ${got[k - 1].logTime} then ${got[k].logTime}`);
   const trajectory = new Map(readTrajectory(a["run-dir"]).map((row) => [BigInt(Math.round(row.t * 1e9)), row]));
   for (const m of got) {
     const row = trajectory.get(m.logTime);
