@@ -19,9 +19,7 @@
 #ifdef SEXTANT_HAVE_DDS
 #include "sextant/dds/security.h"
 #include "sextant/formats/scenario_file.h"
-#include "sextant/model/control.h"
 #include "sextant/model/record.h"
-#include "sextant/rigidity/rigidity.h"
 #include "sextant/view/live_source.h"
 #endif
 
@@ -130,36 +128,6 @@ int replay(const ViewOptions& options) {
 }
 
 #ifdef SEXTANT_HAVE_DDS
-/// The channels' description of a run of `scenario`: the mapping the recorder's run_info()
-/// makes on branch mcap (common/model record.h), here until that lands; then this goes.
-record::RunInfo view_run_info(const Scenario& scenario, const std::string& mode) {
-  record::RunInfo run;
-  run.scenario = scenario.name;
-  run.mode = mode;
-  run.law = law_name(scenario.law);
-  run.dimension = scenario.dimension();
-  run.agents = scenario.agents();
-  run.dt = scenario.dt;
-  run.steps = scenario.steps();
-  run.record_every = scenario.record_every;
-  const Graph& graph = scenario.formation.graph;
-  for (int k = 0; k < graph.edge_count(); ++k) {
-    run.edges.push_back({graph.edge(k).tail, graph.edge(k).head});
-  }
-  // p* at centroid 0 and scale 1 (Zhao & Zelazo Sec. III-A), its first three coordinates.
-  const Configuration& p_star = scenario.formation.positions;
-  run.target = Eigen::Matrix3Xd::Zero(3, p_star.cols());
-  if (p_star.cols() > 0) {
-    const Eigen::VectorXd c = centroid(p_star);
-    const double s = scale(p_star);
-    const int rows = std::min<int>(3, static_cast<int>(p_star.rows()));
-    for (int i = 0; i < p_star.cols(); ++i) {
-      for (int r = 0; r < rows; ++r) run.target(r, i) = (p_star(r, i) - c(r)) / (s > 0.0 ? s : 1.0);
-    }
-  }
-  return run;
-}
-
 int live(const ViewOptions& options) {
   view::LiveOptions live;
   dds::ParticipantOptions& p = live.participant;
@@ -173,7 +141,7 @@ int live(const ViewOptions& options) {
   p.discovery_address = options.discovery_address;
   if (!options.scenario.empty()) {
     const Scenario scenario = load_scenario(options.scenario);
-    live.run = view_run_info(scenario, mode_name(scenario.runtime.mode));
+    live.run = run_info(scenario, mode_name(scenario.runtime.mode), false);
   }
   if (!options.run_dir.empty()) live.events_path = options.run_dir + "/events.jsonl";
   view::LiveView view(server_options(options, {{"source", "live"}}), std::move(live));
@@ -223,7 +191,7 @@ std::shared_ptr<RunView> start_run_view(const RunViewOptions& options) {
     p.discovery_address = options.discovery_address;
   }
   const Scenario scenario = load_scenario(options.scenario_file);
-  live.run = view_run_info(scenario, options.mode);
+  live.run = run_info(scenario, options.mode, false);
   live.events_path = options.out + "/events.jsonl";
   std::error_code ignored;
   std::filesystem::remove(live.events_path, ignored);  // an earlier run's: the world writes anew
