@@ -38,7 +38,10 @@ window.sextantView = view;
 
 // ---------------------------------------------------------------- the 3-D scene (three.js)
 const canvas = $("canvas");
-const renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+// ?antialias=0 for software rendering (SwiftShader in headless Chromium: multisampling costs
+// most of a frame there).
+const antialias = new URLSearchParams(location.search).get("antialias") !== "0";
+const renderer = new THREE.WebGLRenderer({ canvas, antialias, preserveDrawingBuffer: true });
 renderer.setPixelRatio(window.devicePixelRatio || 1);
 const scene = new THREE.Scene();
 scene.background = new THREE.Color(0xf8f8f6);
@@ -160,9 +163,36 @@ function edgeErrors() {
   });
 }
 
+// The ghost as /formation's "target" entity places it: p* (normalised: centroid 0, scale 1)
+// at the formation's centroid c and scale s = sqrt(mean |p_i - c|^2), turned under law (19) by
+// the agents' mean attitude (here the normalised sign-aligned mean of their quaternions, the
+// recording's chordal mean to first order; the target converges to Q* p*), unturned under law
+// (8). Computed from /agents, so that the page need not take /formation's large messages.
 function ghostPositions() {
-  const n = view.poses.length;
-  return view.ghost && view.ghost.length === n ? view.ghost : null;
+  const f = view.formation, poses = view.poses, n = poses.length;
+  if (!f || !f.target || f.target.length !== n || n === 0) {
+    return view.ghost && view.ghost.length === n ? view.ghost : null;
+  }
+  const c = [0, 0, 0];
+  for (const { p } of poses) for (let k = 0; k < 3; ++k) c[k] += p[k] / n;
+  let s = 0;
+  for (const { p } of poses) s += dist(p, c) ** 2 / n;
+  s = Math.sqrt(s);
+  let q = [1, 0, 0, 0];
+  if (f.law !== "global") {
+    q = [0, 0, 0, 0];
+    const q0 = poses[0].q;
+    for (const { q: qi } of poses) {
+      const sign = qi[0] * q0[0] + qi[1] * q0[1] + qi[2] * q0[2] + qi[3] * q0[3] < 0 ? -1 : 1;
+      for (let k = 0; k < 4; ++k) q[k] += sign * qi[k];
+    }
+    const l = Math.hypot(...q) || 1;
+    q = q.map((x) => x / l);
+  }
+  return f.target.map((t) => {
+    const r = rotate(q, t);
+    return [c[0] + s * r[0], c[1] + s * r[1], c[2] + s * r[2]];
+  });
 }
 function updateScene() {
   const poses = view.poses, n = poses.length;
@@ -294,9 +324,22 @@ view.pixelCheck = () => {
 };
 
 const pendingRender = [];  // indices into view.renders of poses not yet drawn
+let pendingFormation = null, formationParsed = 0, pendingAgents = null;
+const formationText = new TextDecoder();
 function animate() {
   requestAnimationFrame(animate);
   resize();
+  if (pendingAgents) {
+    const { data, logTime, received } = pendingAgents;
+    pendingAgents = null;
+    handlers["/agents"](JSON.parse(formationText.decode(new Uint8Array(data, 13))), logTime, received);
+  }
+  if (pendingFormation && performance.now() - formationParsed > 200) {
+    const { data, logTime } = pendingFormation;
+    pendingFormation = null;
+    formationParsed = performance.now();
+    handlers["/formation"](JSON.parse(formationText.decode(new Uint8Array(data, 13))), logTime);
+  }
   if (sceneState.dirty) {
     updateScene();
     sceneState.dirty = false;
@@ -411,7 +454,7 @@ const handlers = {
     }
     sceneState.dirty = true;
   },
-  "/agents": (data, logTime) => {
+  "/agents": (data, logTime, received) => {
     const poses = decodePoses(data);
     view.poses = poses;
     view.t = Number(logTime) / 1e9;
@@ -420,7 +463,7 @@ const handlers = {
     while (rtfWindow.length > 2 && rtfWindow[rtfWindow.length - 1].wall - rtfWindow[0].wall > 2000) {
       rtfWindow.shift();
     }
-    view.renders.push({ logTime, received: performance.timeOrigin + performance.now() });
+    view.renders.push({ logTime, received });
     pendingRender.push(view.renders.length - 1);
     sceneState.dirty = true;
     readout();
@@ -486,6 +529,10 @@ function connect() {
         const subscriptions = [];
         for (const c of m.channels) {
           if (!handlers[c.topic] || c.encoding !== "json") continue;
+          // /formation only when the run's metadata lacks the graph or the target (a live view
+          // without its scenario): the page draws the rest from /agents.
+          if (c.topic === "/formation" && view.formation && view.formation.target &&
+              view.formation.edges.length) continue;
           const id = nextSubscription++;
           bySubscription.set(id, c.topic);
           subscriptions.push({ id, channelId: c.id });
@@ -501,6 +548,17 @@ function connect() {
     const topic = bySubscription.get(d.getUint32(1, true));
     if (!topic) return;
     const logTime = d.getBigUint64(5, true);
+    if (topic === "/agents") {
+      // Drawn once a frame: only the newest pose of a frame is parsed (animate()).
+      pendingAgents = { data: event.data, logTime, received: performance.timeOrigin + performance.now() };
+      return;
+    }
+    if (topic === "/formation") {
+      // One SceneUpdate per recorded row, large for many agents; the page needs only its ghost:
+      // the newest is parsed, at most five times a second (animate()).
+      pendingFormation = { data: event.data, logTime };
+      return;
+    }
     const payload = JSON.parse(text.decode(new Uint8Array(event.data, 13)));
     handlers[topic](payload, logTime);
   };

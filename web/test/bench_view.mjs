@@ -32,14 +32,14 @@ function recordedRun(name, agents, duration, dimension = 3) {
   return dir;
 }
 
-async function openPage(url) {
+async function openPage(url, query = "") {
   const profile = mkdtempSync(join(tmpdir(), "sextant-chromium-"));
   const context = await chromium.launchPersistentContext(profile, {
     executablePath: "/usr/bin/chromium", headless: true, args: chromiumArgs,
     viewport: { width: 1280, height: 720 }, ignoreDefaultArgs: ["--headless"],
   });
   const page = await context.newPage();
-  await page.goto(url);
+  await page.goto(url + query);
   return { page, close: async () => { await context.close(); rmSync(profile, { recursive: true, force: true }); } };
 }
 
@@ -65,10 +65,11 @@ async function seek() {
 }
 
 async function fps() {
-  for (const [name, agents] of [["fps_8", 8], ["fps_256", 256]]) {
-    const dir = recordedRun(name, agents, 40);
+  for (const [name, agents, query] of [["fps_8", 8, ""], ["fps_256", 256, ""],
+                                       ["fps_256", 256, "?antialias=0"]]) {
+    const dir = recordedRun(name, agents, Number(a.duration || 20));
     const view = await startView(a.sextant, [dir, "--play"]);
-    const { page, close } = await openPage(view.url);
+    const { page, close } = await openPage(view.url, query);
     await waitFor("the page drawing", () => page.evaluate((n) => window.sextantView.agents === n && window.sextantView.frames > 10, agents), 60000, 100);
     const f0 = await page.evaluate(() => [window.sextantView.frames, window.sextantView.renders.length, performance.now()]);
     await sleep(10000);
@@ -76,7 +77,7 @@ async function fps() {
     const seconds = (f1[2] - f0[2]) / 1000;
     await close();
     await stopView(view);
-    console.log(`fps ${name}: ${agents} agents, ${((f1[0] - f0[0]) / seconds).toFixed(1)} frames/s, ` +
+    console.log(`fps ${name}${query}: ${agents} agents, ${((f1[0] - f0[0]) / seconds).toFixed(1)} frames/s, ` +
       `${((f1[1] - f0[1]) / seconds).toFixed(1)} poses/s received, over ${seconds.toFixed(1)} s (load ${load()})`);
   }
 }
