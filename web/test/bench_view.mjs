@@ -87,9 +87,17 @@ async function latency() {
   const run = await startRun(a.sextant, [scenario, "--out", join(work, "latency"), "--domain", a.domain, "--mode", "realtime"]);
   const { page, close } = await openPage(run.url);
   await waitFor("the page drawing", () => page.evaluate(() => window.sextantView.renders.length > 20), 60000, 100);
-  await sleep(Number(a.seconds || 15) * 1000);
+  // The world's publish times, fetched while the run (and so its view) lasts.
+  const live = { published: [] };
+  const started = Date.now();
+  while (Date.now() - started < Number(a.seconds || 15) * 1000) {
+    try {
+      const got = await (await fetch(new URL("api/live", run.url))).json();
+      live.published.push(...got.published);
+    } catch { break; }
+    await sleep(1000);
+  }
   const renders = await page.evaluate(() => window.sextantView.renders.map((r) => [String(r.logTime), r.received, r.rendered]));
-  const live = await (await fetch(new URL("api/live", run.url))).json();
   await close();
   run.process.kill("SIGINT");
   await run.exited;
@@ -117,10 +125,16 @@ async function cost() {
       if (kind === "plain") {
         sextant("run", scenario, "--out", out, "--domain", a.domain, "--quiet", "--no-plot");
       } else {
-        const run = await startRun(a.sextant, [scenario, "--out", out, "--domain", a.domain, "--quiet"]);
-        const { page, close } = await openPage(run.url);  // a page watching the whole run
-        check(await run.exited === 0, "the run with --view failed");
+        // The view joined to the domain with a page open and drawing before the run starts, so
+        // that the browser's start-up is not counted: what watching costs the run.
+        const view = await startView(a.sextant, ["--domain", a.domain, "--scenario", scenario, "--run-dir", out]);
+        const { page, close } = await openPage(view.url);
+        await waitFor("the page", () => page.evaluate(() => window.sextantView && window.sextantView.connected && window.sextantView.frames > 5), 60000, 100);
+        sextant("run", scenario, "--out", out, "--domain", a.domain, "--quiet", "--no-plot");
+        const drawn = await page.evaluate(() => window.sextantView.renders.length);
+        check(drawn > 0, "the page drew nothing of the run");
         await close();
+        await stopView(view);
       }
       const s = JSON.parse(readFileSync(join(out, "summary.json"), "utf8"));
       results[kind].push(s.exchange_p50_us ?? s.step_wall_us);
@@ -129,7 +143,7 @@ async function cost() {
   }
   const median = (xs) => quantile(xs, 0.5);
   const plain = median(results.plain), view = median(results.view);
-  console.log(`cost (${scenario}, lockstep, ${runs} runs each, alternating): exchange p50 ${plain} us plain, ${view} us with --view and a page: ` +
+  console.log(`cost (${scenario}, lockstep, ${runs} runs each, alternating): exchange p50 ${plain} us plain, ${view} us with a view and a page watching: ` +
     `${(((view - plain) / plain) * 100).toFixed(1)} % (load ${load()})`);
 }
 
