@@ -63,6 +63,10 @@ def expected_files(args):
     """What an installed prefix (or /usr of the packages) must hold, relative to it."""
     files = ["bin/sextant", "bin/sextant-world", "bin/sextant-agent",
              "share/sextant/profiles/loopback.xml", "share/sextant/idl/sensing.idl",
+             # the page of `sextant view` and the npm libraries it runs on (docs/view.md)
+             "share/sextant/web/index.html", "share/sextant/web/app.js",
+             "share/sextant/web/vendor/three.module.js", "share/sextant/web/vendor/uPlot.esm.js",
+             "share/sextant/web/vendor/addons/controls/OrbitControls.js",
              "include/sextant/agent/controller.h", "include/sextant/agent/agent_main.h",
              "include/sextant/dds/participant.h", "include/sextant/model/world.h",
              "include/sextant/msg/sensing.h", "include/sextant/msg/sensingPubSubTypes.h",
