@@ -168,8 +168,8 @@ endif()
 # `sextant view` (issue 17, docs/view.md). Unit: the Foxglove protocol's messages, the replay's
 # reading of run.mcap. CLI: bad input (view_cli_test, label cli). Label view: the Foxglove
 # project's own client (@foxglove/ws-protocol) and headless Chromium (Debian's chromium,
-# playwright-core) against `sextant view` of a recorded run, and of live runs on domains 80
-# (ws_live), 81 (page_live) and 82 (ws_live_secure), which no other test uses.
+# playwright-core) against `sextant view` of a recorded run, and of live runs on domains 90
+# (ws_live), 91 (page_live) and 92 (ws_live_secure), which no other test uses.
 if(SEXTANT_BUILD_VIEW)
   foreach(name foxglove_protocol_test recorded_channels_test)
     sextant_test(${name} SOURCES unit/view/${name}.cpp LIBS sextant::view LABELS unit)
@@ -196,14 +196,14 @@ if(SEXTANT_BUILD_VIEW)
     set(view_scenario ${CMAKE_CURRENT_SOURCE_DIR}/data/view/live_cube.yaml)  # 12 s realtime
     add_test(NAME view.ws_live
       COMMAND ${SEXTANT_NODE} ${web_dir}/test/ws_client_test.mjs --sextant $<TARGET_FILE:sextant>
-        --live ${view_scenario} --run-dir ${view_work}/live --domain 80)
+        --live ${view_scenario} --run-dir ${view_work}/live --domain 90)
     add_test(NAME view.page_live
       COMMAND ${SEXTANT_NODE} ${web_dir}/test/page_test.mjs --sextant $<TARGET_FILE:sextant>
-        --live ${view_scenario} --run-dir ${view_work}/page_live --domain 81
+        --live ${view_scenario} --run-dir ${view_work}/page_live --domain 91
         --screenshots ${view_work}/screenshots)
     add_test(NAME view.ws_live_secure
       COMMAND ${SEXTANT_NODE} ${web_dir}/test/ws_client_test.mjs --sextant $<TARGET_FILE:sextant>
-        --live ${view_scenario} --run-dir ${view_work}/live_secure --domain 82 --secure 1)
+        --live ${view_scenario} --run-dir ${view_work}/live_secure --domain 92 --secure 1)
     set_tests_properties(view.ws_live view.page_live view.ws_live_secure PROPERTIES
       LABELS "view;dds;integration" TIMEOUT 180)
   endif()

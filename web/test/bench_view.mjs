@@ -2,8 +2,8 @@
 // same run. Usage (from the build tree; DDS ones under the machine's DDS lock):
 //   node web/test/bench_view.mjs seek    --sextant build/coordinator/sextant --work /tmp/vb
 //   node web/test/bench_view.mjs fps     --sextant ... --work ...
-//   node web/test/bench_view.mjs latency --sextant ... --work ... --domain 83
-//   node web/test/bench_view.mjs cost    --sextant ... --work ... --domain 83 [--runs 3]
+//   node web/test/bench_view.mjs latency --sextant ... --work ... --domain 93
+//   node web/test/bench_view.mjs cost    --sextant ... --work ... --domain 93 [--runs 3]
 import { chromium } from "playwright-core";
 import { execFileSync } from "node:child_process";
 import { mkdirSync, mkdtempSync, readFileSync, rmSync, statSync } from "node:fs";
