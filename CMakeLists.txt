@@ -5,6 +5,7 @@ option(SEXTANT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SEXTANT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(SEXTANT_BUILD_DDS "Build the DDS runtime (idl, sextant::dds, agent, world)" ON)
 option(SEXTANT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SEXTANT_BUILD_VIEW "Build `sextant view` and its page (web/: needs `npm ci` there)" ON)
 option(SEXTANT_FUZZ "Build the libFuzzer targets of tests/fuzz (clang)" OFF)
 # The Python module (python/, docs/python.md); not in the sanitizer build, whose ASan runtime a
 # python3 without it cannot load.
@@ -49,6 +50,9 @@ endif()
 
 add_subdirectory(deploy)
 add_subdirectory(common)
+if(SEXTANT_BUILD_VIEW)
+  add_subdirectory(web)
+endif()
 if(SEXTANT_BUILD_DDS)
   add_subdirectory(idl)
   add_subdirectory(agent)

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs every system package Sextant needs, from Debian (bookworm), and the npm packages of
-# the tests' MCAP reader (tests/mcap, pinned by its package-lock.json). Idempotent and
+# the tests' MCAP reader (tests/mcap) and of the view's page (web/), each pinned by its
+# package-lock.json. Idempotent and
 # non-interactive: packages already present are left alone.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,7 +14,7 @@ packages=(
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libsuitesparse-dev
   libzstd-dev libdeflate-dev  # run.mcap: zstd chunks, CRC-32 (docs/recording.md)
-  nodejs npm  # the tests' independent MCAP reader (tests/mcap)
+  nodejs npm  # the tests' MCAP reader (tests/mcap), web/'s three.js and uPlot, the view's clients
   python3 python3-matplotlib python3-numpy python3-yaml
   pybind11-dev python3-dev python3-pytest  # the Python module and its tests (docs/python.md)
   iproute2 nftables procps
@@ -22,6 +23,7 @@ packages=(
   help2man  # the manual pages, made from the programs' --help at build time
   lintian  # Debian's checker of the packages (test install.deb)
   clang-14 libclang-rt-14-dev  # the sanitizer and libFuzzer build of .ci/run (docs/security.md)
+  libboost-dev chromium  # sextant view: Boost.Beast (1.74), and the headless browser of its tests
 )
 
 missing=()
@@ -51,4 +53,14 @@ fi
 if [ ! -d tests/mcap/node_modules ] || [ tests/mcap/package-lock.json -nt tests/mcap/node_modules ]; then
   echo "install-deps: npm ci --prefix tests/mcap"
   npm ci --prefix tests/mcap --no-audit --no-fund
+fi
+
+# The npm packages of web/, exactly as package-lock.json pins them (docs/view.md).
+web="$(cd "$(dirname "$0")/.." && pwd)/web"
+if ! cmp -s "$web/package-lock.json" "$web/node_modules/.package-lock.json.installed" 2>/dev/null; then
+  echo "install-deps: npm ci in web/"
+  (cd "$web" && npm ci --no-audit --no-fund --loglevel=error)
+  cp "$web/package-lock.json" "$web/node_modules/.package-lock.json.installed"
+else
+  echo "install-deps: web/node_modules matches web/package-lock.json"
 fi
