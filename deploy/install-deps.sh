@@ -13,6 +13,7 @@ packages=(
   python3 python3-matplotlib python3-numpy python3-yaml
   iproute2 nftables procps
   openssl  # the credentials of run --secure and security init (docs/security.md)
+  libssl-dev  # libcrypto: every process's check of its credentials (docs/security.md)
   dpkg-dev file  # cpack -G DEB: dpkg-shlibdeps, and file to find the programs
   clang-14 libclang-rt-14-dev  # the sanitizer and libFuzzer build of .ci/run (docs/security.md)
 )

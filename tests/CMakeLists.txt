@@ -101,6 +101,14 @@ if(SEXTANT_BUILD_DDS AND TARGET sextant::dds)
       SKIP_RETURN_CODE 77 TIMEOUT 120)
     math(EXPR domain "${domain} + 1")
   endforeach()
+  # The same two hosts under DDS-Security (docs/reliability.md): loss, then a partition longer
+  # than the participant lease (the agents authenticate again); domain 73.
+  add_test(NAME wire_faults.secure
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/integration/wire_faults_test.py
+      secure --sextant $<TARGET_FILE:sextant> --source-dir ${PROJECT_SOURCE_DIR}
+      --domain 73 --work ${CMAKE_CURRENT_BINARY_DIR}/wire_faults)
+  set_tests_properties(wire_faults.secure PROPERTIES LABELS "dds;integration;security"
+    SKIP_RETURN_CODE 77 TIMEOUT 150)
   # The hosts themselves (deploy/netns/hosts.py): three on a bridge, UDP between all of
   # them, loss and a partition of one; no DDS.
   add_test(NAME netns.hosts

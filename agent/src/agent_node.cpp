@@ -68,9 +68,8 @@ AgentNode::AgentNode(const AgentOptions& options)
       scheduling_(app::process_scheduling()),
       world_watch_(options.world_lost_timeout_s) {
   spdlog::info("agent {}: scheduling {}", options_.agent, scheduling_);
-  // No status goes to it (StatusMask::none): it hears only of participants coming and going.
-  participant_.get()->set_listener(&participant_listener_,
-                                   eprosima::fastdds::dds::StatusMask::none());
+  // It hears only of participants coming and going (through the participant's JoinWatch).
+  participant_.set_listener(&participant_listener_);
   status_writer_ = std::make_unique<StatusWriter>(
       participant_, dds::status_topic(options_.agent, options_.participant.layout()),
       dds::writer_qos(dds::TopicKind::kStatus, Mode::kLockstep));
@@ -84,7 +83,7 @@ AgentNode::AgentNode(const AgentOptions& options)
 }
 
 AgentNode::~AgentNode() {
-  participant_.get()->set_listener(nullptr);  // it is destroyed before the participant
+  participant_.set_listener(nullptr);  // it is destroyed before the participant
   publish_status(msg::AGENT_STOPPING, "leaving");
   // Endpoints first (the sensing callback uses the controller), then the participant.
   sensing_reader_.reset();

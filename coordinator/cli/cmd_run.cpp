@@ -67,7 +67,18 @@ double participant_lease_s(int agents) {
 }
 double default_start_timeout_s(int agents) { return std::max(60.0, 1.0 * agents); }
 
+/// A secure run discovers by SIMPLE whatever its size: Fast DDS 2.9.1's discovery server
+/// carries no DDS-Security (it never authenticates its clients, and its announcements, RTPS-
+/// protected, assert in SecurityManager::encode_rtps_message: docs/security.md, "Discovery").
 bool use_discovery_server(const RunOptions& options, int agents) {
+  if (options.secure->count() > 0) {
+    if (options.discovery == "server") {
+      throw InputError("--discovery server: a secure run discovers by simple (Fast DDS 2.9's "
+                       "discovery server does not carry DDS-Security: docs/security.md); give "
+                       "--discovery simple or auto");
+    }
+    return false;
+  }
   return options.discovery == "server" ||
          (options.discovery == "auto" && agents > kDiscoveryServerAbove);
 }
@@ -279,8 +290,9 @@ void add_run(CLI::App& app, Context& context) {
   add_scheduling_options(*run, *options, Command::kRun);
   run->add_option("--discovery", options->discovery,
                   "auto (default: simple up to " + std::to_string(kDiscoveryServerAbove) +
-                      " agents, server above), simple, or server: the world is the run's "
-                      "discovery server and the agents its clients (docs/runtime.md)")
+                      " agents, server above; always simple with --secure), simple, or "
+                      "server: the world is the run's discovery server and the agents its "
+                      "clients (docs/runtime.md)")
       ->check(CLI::IsMember({"auto", "simple", "server"}));
   run->add_option("--topics", options->topics,
                   "auto (default: per-agent with the discovery server and in secure runs, "
@@ -322,6 +334,7 @@ void add_run(CLI::App& app, Context& context) {
     dds::require_fits_topics(scenario);
     check_faults_supported(scenario);  // rk4 with faults: exit 2 before anything starts
     use_per_agent_topics(*options, scenario.agents());  // --topics shared --secure: exit 2
+    use_discovery_server(*options, scenario.agents());  // --discovery server --secure: exit 2
     const int domain = dds::resolve_domain(options->domain, scenario.runtime.domain);
     dds::require_ports_fit(domain, dds::agent_participant_id(scenario.agents() - 1));
     const std::string out =

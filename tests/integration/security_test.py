@@ -11,6 +11,7 @@ import argparse
 import glob
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -51,20 +52,21 @@ def realtime_fig11(args):
     return path
 
 
-def run_beside(args, scenario, out, intruder, *extra):
-    """A watched secure run with `intruder` on its domain: the intruder (which never learns
-    that the run ended: it receives nothing) is stopped before the check that nothing of the
-    domain is left. Returns the intruder's exit code, report and output."""
+def run_beside(args, scenario, out, intruders, *extra):
+    """A watched secure run with `intruders` on its domain: the intruders (which never learn
+    that the run ended: they receive nothing) are stopped before the check that nothing of the
+    domain is left. Returns each intruder's exit code, report and output, and the run's output
+    (the world's log)."""
     watcher = RunWatcher(args.domain)
     watcher.start()
     try:
         code, output = finish_run(start_run(args, scenario, out, *extra))
     finally:
         watcher.stop()
-        result = stop_intruder(intruder)
+        results = [stop_intruder(intruder) for intruder in intruders]
     check(code == 0, f"sextant run exited {code}:\n{output}")
     assert_nothing_left(watcher, args.domain, data_sharing=False)
-    return result
+    return results, output
 
 
 def start_intruder(args, *extra):
@@ -73,7 +75,8 @@ def start_intruder(args, *extra):
 
 
 def stop_intruder(intruder):
-    """SIGTERM our own child; its last line is its JSON report."""
+    """SIGTERM our own child; its last JSON line is its report (a secure participant logs its
+    counts of refused participants after it, when it goes)."""
     if intruder.poll() is None:
         intruder.send_signal(signal.SIGTERM)
     try:
@@ -81,11 +84,13 @@ def stop_intruder(intruder):
     except subprocess.TimeoutExpired:
         intruder.kill()
         output, _ = intruder.communicate()
-    lines = output.strip().splitlines()
-    try:
-        return intruder.returncode, json.loads(lines[-1]), output
-    except (IndexError, ValueError):
-        raise Failure("the intruder printed no report:\n" + output)
+    for line in reversed(output.strip().splitlines()):
+        if line.startswith("{"):
+            try:
+                return intruder.returncode, json.loads(line), output
+            except ValueError:
+                break
+    raise Failure("the intruder printed no report:\n" + output)
 
 
 # --- cases --------------------------------------------------------------------------------
@@ -156,20 +161,70 @@ def case_realtime_converges(args):
     check(os.path.exists(os.path.join(directory, "ca.key")), "a given set is left as it was")
 
 
+JOIN_LINE = re.compile(r"security: (sextant-[a-z0-9-]+) refused (\d+) participants "
+                       r"without credentials and (\d+) whose authentication failed; (\d+) "
+                       r"authenticated")
+
+
+def join_counts(text):
+    """{participant name: (refused without credentials, failed authentication, authenticated)}
+    from the lines every secure participant logs when it leaves (common/dds join_watch.cpp)."""
+    return {m.group(1): tuple(int(m.group(k)) for k in (2, 3, 4))
+            for m in JOIN_LINE.finditer(text)}
+
+
+def run_join_counts(run_out, run_output, agents):
+    """The world's counts (its lines are in `sextant run`'s output) and every agent's (its
+    log); a Failure naming the participant whose line is missing."""
+    counts = join_counts(run_output)
+    for i in range(agents):
+        with open(os.path.join(run_out, "logs", f"agent-{i}.log")) as f:
+            counts.update(join_counts(f.read()))
+    for name in ["sextant-world"] + [f"sextant-agent-{i}" for i in range(agents)]:
+        check(name in counts, f"{name} logged no count of the participants it refused "
+                              f"(not a secure participant?)")
+    return counts
+
+
 def case_unauthenticated_intruder(args):
-    """A participant without credentials on the run's domain reads nothing (no spec, no
-    telemetry, no sensing) and injects nothing: commands.csv and the summary show no foreign
-    command, and the run equals `sim` byte for byte."""
+    """A participant without credentials on the run's domain, on the secure run's topic names,
+    tries everything from its start, before and without learning the run's nonce: it writes
+    forged commands, sensing, a spec (as a world) and a READY status (as agent 0), and reads
+    the spec, sensing, commands and status of agent 0 and the telemetry. The world and every
+    agent refuse its participant at the door (each logs exactly one participant refused for
+    coming without credentials, and every agent authenticated), none of its writers or readers
+    is ever matched, nothing it wrote reaches the world's checks (no rejected sample: the
+    forged samples never arrive, so are not even rejected), it receives nothing, commands.csv
+    holds exactly the agents' own commands, and the run equals `sim` byte for byte."""
     scenario = os.path.join(args.source_dir, FIG11)
+    agents = fig11_agents(args)
     run_out, sim_out = os.path.join(args.work, "run"), os.path.join(args.work, "sim")
-    intruder = start_intruder(args, "--expect-nothing")
-    code, report, output = run_beside(args, scenario, run_out, intruder, "--secure",
-                                      "--record-commands")
+    intruder = start_intruder(args, "--blind", "--topics", "per-agent", "--expect-nothing")
+    [(code, report, output)], run_output = run_beside(args, scenario, run_out, [intruder],
+                                                      "--secure", "--record-commands")
+    print(f"unauthenticated intruder: {report}")
     check(code == 0, f"the intruder received samples of the secure run:\n{output}")
-    check(report["received"] == {"spec": 0, "telemetry": 0, "sensing": 0}, str(report))
-    check(report["commands"] == 0 and report["sensing"] == 0, str(report))
+    check(report["received"] == {"spec": 0, "telemetry": 0, "sensing": 0, "command": 0,
+                                 "status": 0}, str(report))
+    # It really tried: every kind written, many times, over the whole run.
+    check(all(report[k] > 10 for k in ("commands", "sensing", "specs", "status")),
+          f"the intruder did not write every kind: {report}")
+    check(report["matched"] == {"readers": 0, "writers": 0},
+          f"an endpoint of the intruder was matched: {report['matched']}")
+    counts = run_join_counts(run_out, run_output, agents)
+    print(f"refused / failed authentication / authenticated: {counts}")
+    check(counts["sextant-world"] == (1, 0, agents),
+          f"the world refused {counts['sextant-world']} (without credentials, failed, "
+          f"authenticated): expected the intruder alone and the {agents} agents")
+    for i in range(agents):
+        check(counts[f"sextant-agent-{i}"] == (1, 0, 1),
+              f"agent {i} refused {counts[f'sextant-agent-{i}']}: expected the intruder alone "
+              f"and the world authenticated")
     s = summary(run_out)
     check(s.get("rejected_samples", 0) == 0, f"rejections: {s.get('rejections')}")
+    totals = events(run_out)[-1]
+    check(all(a.get("rejected_by_agent", 0) == 0 for a in totals["agents"]),
+          f"an agent rejected samples: {totals['agents']}")
     with open(os.path.join(run_out, "commands.csv")) as f:
         rows = f.read().splitlines()
     check(len(rows) > 1, "commands.csv is empty")
@@ -177,43 +232,76 @@ def case_unauthenticated_intruder(args):
     v_B = header.index("v_B")
     check(not any(float(r.split(",")[v_B].split()[0]) == 5.0 for r in rows[1:]),
           "an injected command (v = 5) was applied")
-    check(len(rows) - 1 == 4 * s["steps"], f"{len(rows) - 1} applied commands for "
-          f"{s['steps']} steps of 4 agents: one per agent and step, nothing else")
+    check(len(rows) - 1 == agents * s["steps"], f"{len(rows) - 1} applied commands for "
+          f"{s['steps']} steps of {agents} agents: one per agent and step, nothing else")
     sim(args, scenario, sim_out)
     check(same_bytes(os.path.join(run_out, "trajectory.csv"),
                      os.path.join(sim_out, "trajectory.csv")),
           "trajectory.csv of the secure run differs from `sim`'s")
-    print(f"unauthenticated intruder: {report}")
 
 
 def case_permissions(args):
-    """An identity of the run's CA that the permissions do not name is refused (its
-    participant is not made, exit 2); agent 1's identity cannot read or write agent 0's topics
-    (every endpoint refused) nor the telemetry, during a secure run that still equals `sim`."""
+    """An identity of the run's CA holding permissions that do not name it is refused before
+    its participant is made (exit 2). During a secure run that still equals `sim`: agent 1's
+    identity posing as agent 0 has every endpoint on agent 0's topics and the telemetry
+    refused and receives nothing; a participant with a whole credential set of another CA
+    posing as the world fails authentication with the world and with every agent (each counts
+    it once), is matched nothing and receives nothing."""
     agents = fig11_agents(args)
     directory = security_init(args, "creds", agents)
+    other = security_init(args, "other", agents)
     result = subprocess.run([args.sextant, "security", "add-identity", directory, "stranger"],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     check(result.returncode == 0, result.stdout)
+    shutil.copy(os.path.join(directory, "identities", "agent-0.permissions.p7s"),
+                os.path.join(directory, "identities", "stranger.permissions.p7s"))
     stranger = subprocess.run([args.intruder, "--domain", str(args.domain), "--secure", directory,
                                "--identity", "stranger", "--timeout", "5"],
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    check(stranger.returncode == 2 and "stranger" in stranger.stdout,
-          f"an identity not in the permissions was not refused ({stranger.returncode}):\n"
+    check(stranger.returncode == 2 and "grants nothing to the identity stranger" in stranger.stdout,
+          f"an identity not in its permissions was not refused ({stranger.returncode}):\n"
           + stranger.stdout)
     scenario = os.path.join(args.source_dir, FIG11)
     run_out, sim_out = os.path.join(args.work, "run"), os.path.join(args.work, "sim")
+    foreign = start_intruder(args, "--secure", other, "--identity", "world", "--blind",
+                             "--expect-nothing")
     intruder = start_intruder(args, "--secure", directory, "--identity", "agent-1",
-                              "--target", "0", "--expect-nothing")
-    code, report, output = run_beside(args, scenario, run_out, intruder, "--secure", directory)
+                              "--target", "0", "--blind", "--expect-nothing")
+    [(code, report, output), (foreign_code, foreign_report, foreign_output)], run_output = \
+        run_beside(args, scenario, run_out, [intruder, foreign], "--secure", directory)
     check(code == 0, f"agent 1's identity received agent 0's samples:\n{output}")
-    expected = {"sextant/formation_spec/0", "sextant/telemetry", "read sextant/sensing/0",
-                "sextant/command/0", "write sextant/sensing/0"}
-    check(set(report["refused"]) == expected, f"refused: {report['refused']}")
+    expected = {f"{way} sextant/{topic}/0" for way in ("read", "write")
+                for topic in ("formation_spec", "sensing", "command", "agent_status")}
+    expected.add("read sextant/telemetry")
+    check(set(report["refused"]) == expected, f"refused: {sorted(report['refused'])}")
+    check(foreign_code == 0 and foreign_report["matched"] == {"readers": 0, "writers": 0},
+          f"the participant of another CA received or matched something:\n{foreign_output}")
+    # Posing as the world, it writes what a world writes (its own set grants that).
+    check(foreign_report["specs"] > 10 and foreign_report["sensing"] > 10,
+          f"the participant of another CA wrote no specs or sensing: {foreign_report}")
+    # Agent 1's identity is valid: the world and every agent authenticated it (and matched
+    # nothing of it: every endpoint it asked for was refused). The other CA's failed with all:
+    # of each pair, the side that answers the handshake request (the larger GUID, PKIDH.cpp
+    # validate_remote_identity) finds the other's certificate invalid and counts it; the other
+    # waits for an answer that never comes.
+    counts = run_join_counts(run_out, run_output, agents)
+    theirs = join_counts(foreign_output).get("sextant-test-intruder")
+    print(f"refused / failed authentication / authenticated: {counts}; another CA's: {theirs}")
+    check(theirs is not None and theirs[0] == 0 and theirs[2] == 0,
+          f"the participant of another CA authenticated someone: {theirs}")
+    failed = theirs[1] + sum(c[1] for c in counts.values())
+    check(failed == agents + 1, f"failed authentications between the other CA's participant and "
+                                f"the run's {agents + 1}: {failed} ({counts}, theirs {theirs})")
+    check(all(c[0] == 0 for c in counts.values()), f"refused without credentials: {counts}")
+    check(counts["sextant-world"][2] == agents + 1, f"world: {counts['sextant-world']}")
+    for i in range(agents):
+        check(counts[f"sextant-agent-{i}"][2] == 2, f"agent {i}: {counts[f'sextant-agent-{i}']}")
+    check(summary(run_out).get("rejected_samples", 0) == 0, "a sample was rejected")
     sim(args, scenario, sim_out)
     check(same_bytes(os.path.join(run_out, "trajectory.csv"),
                      os.path.join(sim_out, "trajectory.csv")), "the run differs from `sim`")
-    print(f"stranger: exit 2; agent-1 posing as agent 0: {report}")
+    print(f"stranger: exit 2; agent-1 posing as agent 0: {report}; another CA's world: "
+          f"{foreign_report}")
 
 
 def expect_bad(args, command, path, reason):
@@ -226,8 +314,9 @@ def expect_bad(args, command, path, reason):
 
 def case_bad_credentials(args):
     """A certificate of another CA, an expired one, a missing key, permissions not signed by
-    the run's CA: `run --secure DIR` exits 2 naming the file before any process starts, and
-    so does a process (sextant-agent) given such a set directly."""
+    the run's CA, permissions of another identity: `run --secure DIR` exits 2 naming the file
+    before any process starts, and so does a process (sextant-agent) given such a set
+    directly."""
     agents = fig11_agents(args)
     scenario = os.path.join(args.source_dir, FIG11)
     other = security_init(args, "other", agents)
@@ -265,10 +354,19 @@ def case_bad_credentials(args):
     expect_bad(args, run(d), os.path.join(d, "identities", "agent-3.key"), "does not exist")
 
     d = fresh("foreign_permissions")
-    shutil.copy(os.path.join(other, "permissions.p7s"), os.path.join(d, "permissions.p7s"))
-    expect_bad(args, run(d), os.path.join(d, "permissions.p7s"), "not signed by the CA")
+    for name in ("world", "agent-0"):
+        shutil.copy(os.path.join(other, "identities", f"{name}.permissions.p7s"),
+                    os.path.join(d, "identities", f"{name}.permissions.p7s"))
+    expect_bad(args, run(d), os.path.join(d, "identities", "world.permissions.p7s"),
+               "not signed by the CA")
     expect_bad(args, [agent, "--agent", "0", "--domain", str(args.domain), "--secure", d],
-               os.path.join(d, "permissions.p7s"), "not signed by the CA")
+               os.path.join(d, "identities", "agent-0.permissions.p7s"), "not signed by the CA")
+
+    d = fresh("permissions_of_another")  # agent 1 holding agent 2's permissions (same CA)
+    shutil.copy(os.path.join(d, "identities", "agent-2.permissions.p7s"),
+                os.path.join(d, "identities", "agent-1.permissions.p7s"))
+    expect_bad(args, run(d), os.path.join(d, "identities", "agent-1.permissions.p7s"),
+               "grants nothing to the identity agent-1")
     check(not os.path.exists(os.path.join(args.work, "out", "summary.json")),
           "a run with bad credentials wrote a summary")
 

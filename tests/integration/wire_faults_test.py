@@ -31,7 +31,8 @@ the markdown table of docs/reliability.md.
 Exit 77 (ctest: skipped) when network namespaces cannot be made here (not root, no
 CAP_NET_ADMIN, no `ip` or `nft`).
 
-usage: wire_faults_test.py loss|partition --sextant BIN --source-dir DIR --work DIR [--domain D]
+usage: wire_faults_test.py loss|partition|secure --sextant BIN --source-dir DIR --work DIR
+                           [--domain D]
        wire_faults_test.py table --sextant BIN --source-dir DIR [--work DIR] [--domain D]
 """
 import argparse
@@ -61,6 +62,7 @@ LOSS_DURATION = 14.0
 PARTITIONS = [(2.0, 2.0), (6.0, 5.0)]
 PARTITION_DURATION = 22.0
 LEASE = 1.0  # the status writer's liveliness lease (docs/runtime.md)
+PARTICIPANT_LEASE = 3.0  # deploy/profiles/udp.xml
 ASSERTED_EVERY = LEASE / 4 + 0.1  # agent_node.cpp: lease / 4, polled every 100 ms
 
 
@@ -135,8 +137,9 @@ class WireRun:
     """Makes the hosts, runs the world in A and the agents in B, applies `schedule` (a list of
     (scenario time, label, action(hosts))) on the run's clock, and cleans up everything."""
 
-    def __init__(self, args, name, scenario, schedule):
+    def __init__(self, args, name, scenario, schedule, secure=False):
         self.args, self.name, self.scenario, self.schedule = args, name, scenario, schedule
+        self.secure = secure  # every process with a credential set of `sextant security init`
         self.work = os.path.join(args.work, name)
         self.out = os.path.join(self.work, "run")
         self.applied = []  # (label, wall time it was applied at)
@@ -182,7 +185,15 @@ class WireRun:
         run_id = str(random.SystemRandom().randrange(1, 2 ** 63))
         # As `sextant run` passes them: participant ids world 0, agent i -> i + 1.
         common = ["--domain", str(args.domain), "--run-id", run_id, "--max-peer-id",
-                  str(AGENTS), "--profile-file"]
+                  str(AGENTS)]
+        if self.secure:
+            creds = os.path.join(self.work, "credentials")
+            r = subprocess.run([args.sextant, "security", "init", creds, "--agents",
+                                str(AGENTS)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                               text=True)
+            check(r.returncode == 0, f"sextant security init: {r.stdout}")
+            common += ["--secure", creds]  # each process takes the identity of its role
+        common.append("--profile-file")
         logs = os.path.join(self.out, "logs")
         launch_ns = time.time_ns()
         self.world = Process("world", hosts.names["a"],
@@ -302,11 +313,12 @@ def case_loss(args):
     return clean, lossy
 
 
-def partition_windows(run, windows):
+def partition_windows(run, windows, detected_within=LEASE + 1.0):
     """The world's record of the partitions of the agents' host, `windows` a list of (link down,
     link up) labels: in each window every agent lost once by liveliness about the lease after
     the link went down, and back once (the same process) after it came up, before the next
-    window. Returns each window's measures (wall times of the detections)."""
+    window (`detected_within` seconds after it went down at the latest). Returns each window's
+    measures (wall times of the detections)."""
     measures = []
     for k, (label_down, label_up) in enumerate(windows):
         down_wall, up_wall = run.fault_time(label_down), run.fault_time(label_up)
@@ -328,8 +340,9 @@ def partition_windows(run, windows):
         # agent asserts every lease / 4, at its next main-loop poll (ASSERTED_EVERY), so the
         # lease ran out between that long and not at all before the link went down; and
         # within a second of it.
-        check(all(LEASE - ASSERTED_EVERY - 0.05 <= d <= LEASE + 1.0 for d in detection),
-              f"{window}: agent_lost {detection} s after the link went down (lease {LEASE} s)")
+        check(all(LEASE - ASSERTED_EVERY - 0.05 <= d <= detected_within for d in detection),
+              f"{window}: agent_lost {detection} s after the link went down (lease {LEASE} s, "
+              f"expected within {detected_within} s)")
         check(all(0.0 <= r <= 5.0 for r in returned),
               f"{window}: agent_back {returned} s after the link came up")
         pids = {e["agent"]: e["pid"] for e in lost}
@@ -374,6 +387,68 @@ def case_partition(args):
     agents' status writers become alive again), one longer (both sides drop the other's
     participants and discover them again)."""
     return partition_run(args, "partition", PARTITIONS, PARTITION_DURATION)
+
+
+# Under --secure: loss over the first seconds, then a partition longer than the participant
+# lease, so that both sides drop the other's participants and must authenticate again (a new
+# PKI-DH handshake and key exchange per agent) before anything matches.
+SECURE_LOSS = (0.0, 6.0)
+SECURE_PARTITION = (8.0, 5.0)
+SECURE_DURATION = 26.0
+
+
+def secure_run(args, name="secure"):
+    """One run of the world and 8 agents with DDS-Security across the two hosts: LOSS_PERCENT %
+    of the datagrams to and from the agents' host lost over SECURE_LOSS, then the agents' host
+    partitioned over SECURE_PARTITION. Checked: the run succeeds (every process exits 0, no
+    agent lost at the end, every one the same process throughout), nft dropped datagrams both
+    ways, every agent lost by liveliness in the partition and back after it, converged after
+    the heal, and a secure run: on a topic per agent, the world's participant logging the 8
+    agents it authenticated (common/dds join_watch.cpp), and no sample rejected."""
+    loss_at, loss_until = SECURE_LOSS
+    at, length = SECURE_PARTITION
+    labels = [("link down 0", "link up 0")]
+    dropped = {"in": 0, "out": 0}
+
+    def loss_off(hosts):
+        dropped.update(hosts.dropped("b"))  # the rules' counters go with them
+        hosts.clear_loss("b")
+
+    schedule = [(loss_at, f"loss {LOSS_PERCENT} %", lambda h: h.set_loss("b", LOSS_PERCENT)),
+                (loss_until, "loss off", loss_off),
+                (at, labels[0][0], lambda h: h.link_down("b")),
+                (at + length, labels[0][1], lambda h: h.link_up("b"))]
+    run = WireRun(args, name, scenario_file(args, name, SECURE_DURATION), schedule,
+                  secure=True).execute()
+    run.check_ran_well()
+    s = run.summary
+    check(s.get("rejected_samples", 0) == 0, f"{name}: rejections {s.get('rejections')}")
+    check(s.get("topics") == "per-agent", f"{name}: topics {s.get('topics')}")
+    with open(os.path.join(run.out, "logs", "world.log")) as f:
+        joined = re.findall(r"security: sextant-world refused (\d+) participants without "
+                            r"credentials and (\d+) whose authentication failed; (\d+) "
+                            r"authenticated", f.read())
+    check(joined == [("0", "0", str(AGENTS))],
+          f"{name}: the world's count of participants refused and authenticated: {joined}")
+    run.dropped = dropped
+    check(dropped["in"] > 0 and dropped["out"] > 0, f"{name}: nft dropped nothing: {dropped}")
+    # Under DDS-Security on the wire the world has noticed the partition only when the agents'
+    # participant lease ran out (3.08 s in every run measured, against 0.72-1.0 s by the 1 s
+    # liveliness lease of plain runs and of secure ones on one host: docs/reliability.md).
+    (m,) = partition_windows(run, labels, detected_within=PARTICIPANT_LEASE + 1.0)
+    lost_under_loss = [e for e in run.events if e.get("event") == "agent_lost" and
+                       "unix_time" in e and e["unix_time"] < run.fault_time(labels[0][0])]
+    print(f"secure: {LOSS_PERCENT} % loss {loss_at:g}-{loss_until:g} s (nft dropped "
+          f"{run.dropped['in']} in, {run.dropped['out']} out; agents lost under it: "
+          f"{len(lost_under_loss)}), partition {m['down']:.2f}-{m['up']:.2f} s: agents lost "
+          f"{m['detection'][0]:.2f}-{m['detection'][1]:.2f} s after the link went down, back "
+          f"{m['back'][0]:.2f}-{m['back'][1]:.2f} s after it came up; converged at "
+          f"{m['converged_at']:.2f} s ({m['after_heal']:.2f} s after the heal); {run.counts()}")
+    return run, m, lost_under_loss
+
+
+def case_secure(args):
+    return secure_run(args)
 
 
 # --- the table of docs/reliability.md -------------------------------------------------------------
@@ -435,6 +510,16 @@ def table(args):
             m["converged_at"], m["up"], run.summary,
             f"agent_back {span(m['back'])} after the link came up; {counts(run.summary)}")
 
+    run, m, under_loss = secure_run(args)
+    loss_at, loss_until = SECURE_LOSS
+    at, length = SECURE_PARTITION
+    row(f"--secure: loss {LOSS_PERCENT} % {loss_at:g}-{loss_until:g} s, then partition "
+        f"{at:g}-{at + length:g} s", two_hosts + ", DDS-Security",
+        f"{span(m['detection'])} (agent_lost, 8 agents)", m["converged_at"], m["up"],
+        run.summary, f"agent_back (authenticated again) {span(m['back'])} after the link came "
+                     f"up; agents lost under loss {len(under_loss)}; {counts(run.summary)}; nft "
+                     f"dropped {run.dropped['in']} in, {run.dropped['out']} out")
+
     # Scripted faults (docs/scenarios.md): `sextant run` on one host over loopback, and `sim`.
     scripted = [
         ("kill agent 3 at 2 s, restart 3 s later (--kill-processes: SIGKILL, new process)",
@@ -484,7 +569,7 @@ def table(args):
 
 def main():
     parser = argparse.ArgumentParser()
-    parser.add_argument("case", choices=["loss", "partition", "table"])
+    parser.add_argument("case", choices=["loss", "partition", "secure", "table"])
     parser.add_argument("--sextant", required=True)
     parser.add_argument("--source-dir", required=True)
     parser.add_argument("--work", default=None)
@@ -504,7 +589,8 @@ def main():
         signal.signal(s, on_signal)
     started = time.time()
     try:
-        {"loss": case_loss, "partition": case_partition, "table": table}[args.case](args)
+        {"loss": case_loss, "partition": case_partition, "secure": case_secure,
+         "table": table}[args.case](args)
     except Skip as e:
         print(f"SKIP wire_faults {args.case}: {e}")
         return SKIP

@@ -202,7 +202,8 @@ void apply_discovery(const ParticipantOptions& options, DomainParticipantQos& qo
 
 }  // namespace
 
-Participant::Participant(const ParticipantOptions& options) : domain_(options.domain) {
+Participant::Participant(const ParticipantOptions& options)
+    : watch_(options.name, options.secure()), domain_(options.domain) {
   const std::string file =
       options.profile_file.empty() ? default_profile_file() : options.profile_file;
   const std::string profile = options.profile.empty() ? kDefaultProfile : options.profile;
@@ -244,6 +245,13 @@ Participant::Participant(const ParticipantOptions& options) : domain_(options.do
     discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(options.lease_s / 6.0);
   }
   if (options.secure()) {
+    if (options.discovery != Discovery::kSimple) {
+      // Fast DDS 2.9.1's PDPServer never authenticates a client, and the RTPS protection of
+      // its announcements asserts in SecurityManager::encode_rtps_message (docs/security.md).
+      throw InputError(std::string("--discovery ") + discovery_name(options.discovery) +
+                       " with --secure: Fast DDS 2.9's discovery server does not carry "
+                       "DDS-Security; a secure participant discovers by simple");
+    }
     if (options.identity.empty()) {
       throw InputError("security: --secure " + options.security_dir + " needs an identity");
     }
@@ -258,7 +266,8 @@ Participant::Participant(const ParticipantOptions& options) : domain_(options.do
       qos.properties().properties().emplace_back(name, value);
     }
   }
-  participant_ = factory->create_participant(options.domain, qos);
+  participant_ = factory->create_participant(options.domain, qos, &watch_,
+                                             eprosima::fastdds::dds::StatusMask::none());
   if (participant_ == nullptr && options.secure()) {
     throw InputError("security: Fast DDS refused the credentials of identity " +
                      options.identity + " in " + options.security_dir + " (see the log above)");
@@ -274,6 +283,7 @@ Participant::Participant(const ParticipantOptions& options) : domain_(options.do
     factory->delete_participant(participant_);
     throw DdsError("cannot create a publisher or subscriber");
   }
+  secure_ = options.secure();
   spdlog::debug("participant '{}' id {} on domain {} (profile {} from {}, discovery {}){}",
                 options.name, options.participant_id, options.domain, profile, file,
                 discovery_name(options.discovery),
@@ -283,6 +293,7 @@ Participant::Participant(const ParticipantOptions& options) : domain_(options.do
 Participant::~Participant() {
   participant_->delete_contained_entities();
   DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  if (secure_) spdlog::info("{}", watch_.summary());
 }
 
 eprosima::fastdds::dds::Topic* Participant::topic_of(const std::string& name,

@@ -2,6 +2,7 @@
 
 #include <fastrtps/config.h>
 #include <fcntl.h>
+#include <fnmatch.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -73,21 +74,6 @@ ToolResult openssl(const std::vector<std::string>& args) {
   }
   result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
-}
-
-/// The first line of openssl's output that says what failed (its "error N at D depth" line or
-/// the last non-empty line), for a message naming a file.
-std::string reason_of(const std::string& output) {
-  std::istringstream lines(output);
-  std::string line, last;
-  while (std::getline(lines, line)) {
-    if (line.rfind("error ", 0) == 0) {
-      const auto colon = line.find(": ");
-      return colon == std::string::npos ? line : line.substr(colon + 2);
-    }
-    if (!line.empty()) last = line;
-  }
-  return last.empty() ? "openssl gave no reason" : last;
 }
 
 void run_or_throw(const std::vector<std::string>& args, const std::string& what) {
@@ -178,25 +164,36 @@ std::string rfc2253_subject_of(const std::string& identity) {
   return "CN=" + identity + ",O=Sextant";
 }
 
+namespace {
+
+/// "sextant/sensing/*" from "sextant/sensing/0": the topic of every agent.
+std::string every_agent(const std::string& topic_of_agent_0) {
+  return topic_of_agent_0.substr(0, topic_of_agent_0.rfind('/') + 1) + "*";
+}
+
+}  // namespace
+
 std::vector<Grant> run_grants(int agents) {
   constexpr TopicLayout kLayout = TopicLayout::kPerAgent;
-  std::vector<Grant> grants;
-  Grant world{kWorldIdentity, {}, {}};
+  std::vector<Grant> all;
+  all.push_back(
+      Grant{kWorldIdentity,
+            {every_agent(sensing_topic(0)), every_agent(spec_topic(0, kLayout)), kTelemetryTopic},
+            {every_agent(command_topic(0, kLayout)), every_agent(status_topic(0, kLayout))}});
+  all.push_back(Grant{kMonitorIdentity, {}, {kTelemetryTopic}});
   for (int i = 0; i < agents; ++i) {
-    world.publish.push_back(sensing_topic(i));
-    world.publish.push_back(spec_topic(i, kLayout));
-    world.subscribe.push_back(command_topic(i, kLayout));
-    world.subscribe.push_back(status_topic(i, kLayout));
+    all.push_back(Grant{agent_identity(i),
+                        {command_topic(i, kLayout), status_topic(i, kLayout)},
+                        {sensing_topic(i), spec_topic(i, kLayout)}});
   }
-  world.publish.push_back(kTelemetryTopic);
-  grants.push_back(world);
-  grants.push_back(Grant{kMonitorIdentity, {}, {kTelemetryTopic}});
-  for (int i = 0; i < agents; ++i) {
-    grants.push_back(Grant{agent_identity(i),
-                           {command_topic(i, kLayout), status_topic(i, kLayout)},
-                           {sensing_topic(i), spec_topic(i, kLayout)}});
+  return all;
+}
+
+bool grants(const Grant& grant, const std::string& topic, bool publish) {
+  for (const std::string& pattern : publish ? grant.publish : grant.subscribe) {
+    if (::fnmatch(pattern.c_str(), topic.c_str(), 0) == 0) return true;
   }
-  return grants;
+  return false;
 }
 
 namespace {
@@ -208,7 +205,8 @@ std::string domains_xml(const std::string& indent) {
 
 }  // namespace
 
-std::string governance_xml() {
+std::string governance_xml(const Protection& protection) {
+  auto on = [](const char* kind) { return std::string(kind) == "NONE" ? "false" : "true"; };
   std::ostringstream xml;
   xml << "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
          "<!-- Sextant run governance (docs/security.md); made by sextant security init -->\n"
@@ -219,20 +217,23 @@ std::string governance_xml() {
       << domains_xml("      ")
       << "      <allow_unauthenticated_participants>false</allow_unauthenticated_participants>\n"
          "      <enable_join_access_control>true</enable_join_access_control>\n"
-         "      <discovery_protection_kind>ENCRYPT</discovery_protection_kind>\n"
-         "      <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>\n"
-         // Payloads and submessages of every topic are encrypted below; the whole RTPS message
-         // is signed on top (integrity of what is outside them), not encrypted a third time.
-         "      <rtps_protection_kind>SIGN</rtps_protection_kind>\n"
+         "      <discovery_protection_kind>" << protection.discovery
+      << "</discovery_protection_kind>\n"
+         "      <liveliness_protection_kind>" << protection.liveliness
+      << "</liveliness_protection_kind>\n"
+         "      <rtps_protection_kind>" << protection.rtps << "</rtps_protection_kind>\n"
          "      <topic_access_rules>\n"
          "        <topic_rule>\n"
          "          <topic_expression>*</topic_expression>\n"
-         "          <enable_discovery_protection>true</enable_discovery_protection>\n"
-         "          <enable_liveliness_protection>true</enable_liveliness_protection>\n"
+         "          <enable_discovery_protection>" << on(protection.discovery)
+      << "</enable_discovery_protection>\n"
+         "          <enable_liveliness_protection>" << on(protection.liveliness)
+      << "</enable_liveliness_protection>\n"
          "          <enable_read_access_control>true</enable_read_access_control>\n"
          "          <enable_write_access_control>true</enable_write_access_control>\n"
-         "          <metadata_protection_kind>ENCRYPT</metadata_protection_kind>\n"
-         "          <data_protection_kind>ENCRYPT</data_protection_kind>\n"
+         "          <metadata_protection_kind>" << protection.metadata
+      << "</metadata_protection_kind>\n"
+         "          <data_protection_kind>" << protection.data << "</data_protection_kind>\n"
          "        </topic_rule>\n"
          "      </topic_access_rules>\n"
          "    </domain_rule>\n"
@@ -241,11 +242,12 @@ std::string governance_xml() {
   return xml.str();
 }
 
-std::string permissions_xml(const std::vector<Grant>& grants, const std::string& not_before,
+std::string permissions_xml(const Grant& grant, const std::string& not_before,
                             const std::string& not_after) {
   std::ostringstream xml;
   xml << "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
-         "<!-- Sextant run permissions (docs/security.md); made by sextant security init -->\n"
+         "<!-- Sextant permissions of " << xml_escape(grant.identity)
+      << " (docs/security.md); made by sextant security init -->\n"
          "<dds xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
          "xsi:noNamespaceSchemaLocation=\"omg_shared_ca_permissions.xsd\">\n"
          "  <permissions>\n";
@@ -257,22 +259,20 @@ std::string permissions_xml(const std::vector<Grant>& grants, const std::string&
     }
     xml << "          </topics>\n        </" << element << ">\n";
   };
-  for (const Grant& grant : grants) {
-    xml << "    <grant name=\"" << xml_escape(grant.identity) << "\">\n"
-        << "      <subject_name>" << xml_escape(rfc2253_subject_of(grant.identity))
-        << "</subject_name>\n"
-        << "      <validity>\n        <not_before>" << not_before
-        << "</not_before>\n        <not_after>" << not_after << "</not_after>\n"
-        << "      </validity>\n"
-        << "      <allow_rule>\n"
-        << domains_xml("        ");
-    topics("publish", grant.publish);
-    topics("subscribe", grant.subscribe);
-    xml << "      </allow_rule>\n"
-        << "      <default>DENY</default>\n"
-        << "    </grant>\n";
-  }
-  xml << "  </permissions>\n</dds>\n";
+  xml << "    <grant name=\"" << xml_escape(grant.identity) << "\">\n"
+      << "      <subject_name>" << xml_escape(rfc2253_subject_of(grant.identity))
+      << "</subject_name>\n"
+      << "      <validity>\n        <not_before>" << not_before
+      << "</not_before>\n        <not_after>" << not_after << "</not_after>\n"
+      << "      </validity>\n"
+      << "      <allow_rule>\n"
+      << domains_xml("        ");
+  topics("publish", grant.publish);
+  topics("subscribe", grant.subscribe);
+  xml << "      </allow_rule>\n"
+      << "      <default>DENY</default>\n"
+      << "    </grant>\n"
+      << "  </permissions>\n</dds>\n";
   return xml.str();
 }
 
@@ -308,10 +308,12 @@ void create_credentials(const std::string& dir, int agents, int validity_days) {
   const std::string not_before = utc_time(now - std::chrono::hours(1));
   const std::string not_after = utc_time(now + std::chrono::hours(24) * validity_days);
   write_file(dir + "/governance.xml", governance_xml());
-  write_file(dir + "/permissions.xml",
-             permissions_xml(run_grants(agents), not_before, not_after));
   sign(files, dir + "/governance.xml", files.governance());
-  sign(files, dir + "/permissions.xml", files.permissions());
+  for (const Grant& grant : run_grants(agents)) {
+    const std::string xml = dir + "/identities/" + grant.identity + ".permissions.xml";
+    write_file(xml, permissions_xml(grant, not_before, not_after));
+    sign(files, xml, files.permissions(grant.identity));
+  }
 }
 
 void add_identity(const std::string& dir, const std::string& identity, int validity_days) {
@@ -321,38 +323,7 @@ void add_identity(const std::string& dir, const std::string& identity, int valid
   make_identity(files, identity, validity_days);
 }
 
-void check_credentials(const std::string& dir, const std::string& identity) {
-  const CredentialFiles files(dir);
-  if (!fs::is_directory(dir)) {
-    throw InputError("security: credential directory " + dir + " does not exist");
-  }
-  const std::string cert = files.identity_cert(identity), key = files.identity_key(identity);
-  for (const std::string& path :
-       {files.ca_cert(), files.governance(), files.permissions(), cert, key}) {
-    require_file(path);
-  }
-  const ToolResult chain = openssl({"verify", "-CAfile", files.ca_cert(), cert});
-  if (chain.status != 0) {
-    throw InputError("security: " + cert + ": not a valid certificate of the CA " +
-                     files.ca_cert() + ": " + reason_of(chain.output));
-  }
-  const ToolResult cert_key = openssl({"x509", "-in", cert, "-noout", "-pubkey"});
-  const ToolResult own_key = openssl({"pkey", "-in", key, "-pubout"});
-  if (own_key.status != 0) {
-    throw InputError("security: " + key + ": not a private key: " + reason_of(own_key.output));
-  }
-  if (cert_key.status != 0 || cert_key.output != own_key.output) {
-    throw InputError("security: " + key + ": not the private key of " + cert);
-  }
-  for (const std::string& document : {files.governance(), files.permissions()}) {
-    const ToolResult signature = openssl(
-        {"smime", "-verify", "-in", document, "-CAfile", files.ca_cert(), "-out", "/dev/null"});
-    if (signature.status != 0) {
-      throw InputError("security: " + document + ": not signed by the CA " + files.ca_cert() +
-                       ": " + reason_of(signature.output));
-    }
-  }
-}
+// check_credentials: credential_check.cpp (libcrypto, in the process).
 
 std::vector<std::pair<std::string, std::string>> participant_properties(
     const std::string& dir, const std::string& identity) {
@@ -366,7 +337,8 @@ std::vector<std::pair<std::string, std::string>> participant_properties(
       {"dds.sec.access.plugin", "builtin.Access-Permissions"},
       {"dds.sec.access.builtin.Access-Permissions.permissions_ca", uri(files.ca_cert())},
       {"dds.sec.access.builtin.Access-Permissions.governance", uri(files.governance())},
-      {"dds.sec.access.builtin.Access-Permissions.permissions", uri(files.permissions())},
+      {"dds.sec.access.builtin.Access-Permissions.permissions",
+       uri(files.permissions(identity))},
       {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"},
   };
 }

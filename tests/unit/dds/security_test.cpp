@@ -9,7 +9,6 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <string>
 #include <thread>
 #include <chrono>
@@ -21,10 +20,6 @@ namespace sextant::dds::security {
 namespace {
 
 namespace fs = std::filesystem;
-
-bool contains(const std::vector<std::string>& names, const std::string& name) {
-  return std::find(names.begin(), names.end(), name) != names.end();
-}
 
 const Grant& grant_of(const std::vector<Grant>& grants, const std::string& identity) {
   auto it = std::find_if(grants.begin(), grants.end(),
@@ -47,10 +42,10 @@ int count(const std::string& text, const std::string& what) {
 TEST(RunGrants, EveryAgentWritesAndReadsOnlyItsOwnTopics) {
   constexpr int n = 5;
   constexpr TopicLayout per_agent = TopicLayout::kPerAgent;
-  const std::vector<Grant> grants = run_grants(n);
-  ASSERT_EQ(grants.size(), static_cast<size_t>(n + 2));
+  const std::vector<Grant> all = run_grants(n);
+  ASSERT_EQ(all.size(), static_cast<size_t>(n + 2));
   for (int i = 0; i < n; ++i) {
-    const Grant& g = grant_of(grants, agent_identity(i));
+    const Grant& g = grant_of(all, agent_identity(i));
     EXPECT_EQ(g.publish, (std::vector<std::string>{command_topic(i, per_agent),
                                                    status_topic(i, per_agent)}));
     EXPECT_EQ(g.subscribe,
@@ -59,26 +54,37 @@ TEST(RunGrants, EveryAgentWritesAndReadsOnlyItsOwnTopics) {
       if (j == i) continue;
       for (const std::string& topic : {command_topic(j, per_agent), status_topic(j, per_agent),
                                        sensing_topic(j), spec_topic(j, per_agent)}) {
-        EXPECT_FALSE(contains(g.publish, topic) || contains(g.subscribe, topic))
+        EXPECT_FALSE(grants(g, topic, true) || grants(g, topic, false))
             << agent_identity(i) << " may use " << topic;
       }
     }
-    EXPECT_FALSE(contains(g.subscribe, kTelemetryTopic));  // no true poses for an agent
+    // It may not write what it reads, nor read the true poses.
+    EXPECT_FALSE(grants(g, sensing_topic(i), true) || grants(g, spec_topic(i, per_agent), true));
+    EXPECT_FALSE(grants(g, kTelemetryTopic, false));
   }
 }
 
 TEST(RunGrants, TheWorldServesEveryAgentAndTheMonitorReadsTelemetryOnly) {
   constexpr int n = 3;
-  const std::vector<Grant> grants = run_grants(n);
-  const Grant& world = grant_of(grants, kWorldIdentity);
-  for (int i = 0; i < n; ++i) {
-    EXPECT_TRUE(contains(world.publish, sensing_topic(i)));
-    EXPECT_TRUE(contains(world.publish, spec_topic(i, TopicLayout::kPerAgent)));
-    EXPECT_TRUE(contains(world.subscribe, command_topic(i, TopicLayout::kPerAgent)));
-    EXPECT_TRUE(contains(world.subscribe, status_topic(i, TopicLayout::kPerAgent)));
+  constexpr TopicLayout per_agent = TopicLayout::kPerAgent;
+  const std::vector<Grant> all = run_grants(n);
+  const Grant& world = grant_of(all, kWorldIdentity);
+  for (int i : {0, 1, 2, 255}) {  // any agent: one grant of one size for every run
+    EXPECT_TRUE(grants(world, sensing_topic(i), true));
+    EXPECT_TRUE(grants(world, spec_topic(i, per_agent), true));
+    EXPECT_TRUE(grants(world, command_topic(i, per_agent), false));
+    EXPECT_TRUE(grants(world, status_topic(i, per_agent), false));
+    // Never the agent's side of a topic.
+    EXPECT_FALSE(grants(world, command_topic(i, per_agent), true));
+    EXPECT_FALSE(grants(world, status_topic(i, per_agent), true));
+    EXPECT_FALSE(grants(world, sensing_topic(i), false));
   }
-  EXPECT_TRUE(contains(world.publish, kTelemetryTopic));
-  const Grant& monitor = grant_of(grants, kMonitorIdentity);
+  EXPECT_TRUE(grants(world, kTelemetryTopic, true));
+  EXPECT_EQ(world.publish.size() + world.subscribe.size(), grant_of(run_grants(200), kWorldIdentity)
+                                                               .publish.size() +
+                                                           grant_of(run_grants(200), kWorldIdentity)
+                                                               .subscribe.size());
+  const Grant& monitor = grant_of(all, kMonitorIdentity);
   EXPECT_TRUE(monitor.publish.empty());
   EXPECT_EQ(monitor.subscribe, std::vector<std::string>{kTelemetryTopic});
 }
@@ -90,36 +96,56 @@ TEST(TopicLayout, PlainRunsKeepTheSharedTopicNames) {
   EXPECT_EQ(command_topic(3, TopicLayout::kPerAgent), "sextant/command/3");
 }
 
-TEST(GovernanceXml, ProtectsDiscoveryLivelinessAndEveryTopic) {
+TEST(GovernanceXml, AuthenticatesEveryoneControlsEveryTopicAndEncryptsEveryPayload) {
   const std::string xml = governance_xml();
   EXPECT_NE(xml.find("<allow_unauthenticated_participants>false<"), std::string::npos);
   EXPECT_NE(xml.find("<enable_join_access_control>true<"), std::string::npos);
-  EXPECT_NE(xml.find("<discovery_protection_kind>ENCRYPT<"), std::string::npos);
-  EXPECT_NE(xml.find("<liveliness_protection_kind>ENCRYPT<"), std::string::npos);
-  EXPECT_TRUE(std::regex_search(xml, std::regex("<rtps_protection_kind>(SIGN|ENCRYPT)<")));
   // One rule, for every topic: read and write access control, encrypted payloads.
   EXPECT_EQ(count(xml, "<topic_rule>"), 1);
   EXPECT_NE(xml.find("<topic_expression>*</topic_expression>"), std::string::npos);
   EXPECT_NE(xml.find("<enable_read_access_control>true<"), std::string::npos);
   EXPECT_NE(xml.find("<enable_write_access_control>true<"), std::string::npos);
   EXPECT_NE(xml.find("<data_protection_kind>ENCRYPT<"), std::string::npos);
+  // Nothing else transformed (docs/security.md, "Governance").
+  for (const char* kind : {"rtps", "discovery", "liveliness", "metadata"}) {
+    EXPECT_NE(xml.find(std::string("<") + kind + "_protection_kind>NONE<"), std::string::npos)
+        << kind;
+  }
+  EXPECT_NE(xml.find("<enable_discovery_protection>false<"), std::string::npos);
+  EXPECT_NE(xml.find("<enable_liveliness_protection>false<"), std::string::npos);
+}
+
+TEST(GovernanceXml, WritesTheProtectionKindsItIsGiven) {
+  const std::string xml = governance_xml(Protection{"SIGN", "ENCRYPT", "SIGN", "ENCRYPT", "SIGN"});
+  EXPECT_NE(xml.find("<rtps_protection_kind>SIGN<"), std::string::npos);
+  EXPECT_NE(xml.find("<discovery_protection_kind>ENCRYPT<"), std::string::npos);
+  EXPECT_NE(xml.find("<liveliness_protection_kind>SIGN<"), std::string::npos);
+  EXPECT_NE(xml.find("<metadata_protection_kind>ENCRYPT<"), std::string::npos);
+  EXPECT_NE(xml.find("<data_protection_kind>SIGN<"), std::string::npos);
+  EXPECT_NE(xml.find("<enable_discovery_protection>true<"), std::string::npos);
   EXPECT_EQ(xml.find("NONE"), std::string::npos);
 }
 
-TEST(PermissionsXml, OneDenyByDefaultGrantPerIdentityNamedBySubject) {
-  const std::vector<Grant> grants = run_grants(2);
-  const std::string xml = permissions_xml(grants, "2026-01-01T00:00:00", "2027-01-01T00:00:00");
-  EXPECT_EQ(count(xml, "<grant "), 4);
-  EXPECT_EQ(count(xml, "<default>DENY</default>"), 4);
-  EXPECT_EQ(count(xml, "<grant "), count(xml, "</grant>"));
+TEST(PermissionsXml, OneDenyByDefaultGrantNamedBySubjectInADocumentOfItsOwn) {
+  const std::vector<Grant> all = run_grants(2);
+  const std::string xml =
+      permissions_xml(grant_of(all, "agent-1"), "2026-01-01T00:00:00", "2027-01-01T00:00:00");
+  EXPECT_EQ(count(xml, "<grant "), 1);
+  EXPECT_EQ(count(xml, "</grant>"), 1);
+  EXPECT_EQ(count(xml, "<default>DENY</default>"), 1);
   EXPECT_NE(xml.find("<subject_name>CN=agent-1,O=Sextant</subject_name>"), std::string::npos);
   EXPECT_NE(xml.find("<not_after>2027-01-01T00:00:00</not_after>"), std::string::npos);
+  EXPECT_NE(xml.find("<topic>sextant/command/1</topic>"), std::string::npos);
   // The monitor's grant has a subscribe rule and no publish rule.
-  const size_t monitor = xml.find("<grant name=\"monitor\">");
-  const std::string monitor_grant = xml.substr(monitor, xml.find("</grant>", monitor) - monitor);
-  EXPECT_EQ(monitor_grant.find("<publish>"), std::string::npos);
-  EXPECT_NE(monitor_grant.find("<topic>sextant/telemetry</topic>"), std::string::npos);
+  const std::string monitor = permissions_xml(grant_of(all, "monitor"), "a", "b");
+  EXPECT_EQ(monitor.find("<publish>"), std::string::npos);
+  EXPECT_NE(monitor.find("<topic>sextant/telemetry</topic>"), std::string::npos);
   EXPECT_EQ(subject_of("agent-1"), "/O=Sextant/CN=agent-1");
+  // What every participant sends in its handshake stays small whatever the run's size: the
+  // world's document of a 1000-agent run is that of a 2-agent run (one datagram holds 64 KB).
+  EXPECT_EQ(permissions_xml(grant_of(run_grants(1000), "world"), "a", "b"),
+            permissions_xml(grant_of(all, "world"), "a", "b"));
+  EXPECT_LT(permissions_xml(grant_of(run_grants(1000), "agent-999"), "a", "b").size(), 2000u);
 }
 
 class CredentialSet : public ::testing::Test {
@@ -149,8 +175,9 @@ TEST_F(CredentialSet, PrivateKeysAreTheUsersOnlyAndEveryRoleCanJoin) {
   for (const char* identity : {"world", "monitor", "agent-0", "agent-1"}) {
     EXPECT_NO_THROW(check_credentials(dir_, identity)) << identity;
   }
-  // The signed documents carry the XML as written (smime -text).
-  EXPECT_NE(read(files.permissions()).find("CN=agent-1,O=Sextant"), std::string::npos);
+  // The signed documents carry the XML as written (smime -text), one identity's each.
+  EXPECT_NE(read(files.permissions("agent-1")).find("CN=agent-1,O=Sextant"), std::string::npos);
+  EXPECT_EQ(read(files.permissions("agent-1")).find("CN=agent-0,O=Sextant"), std::string::npos);
   EXPECT_THROW(create_credentials(dir_, 2), InputError);  // never over an existing set
   remove_private_keys(dir_);
   EXPECT_FALSE(fs::exists(files.ca_key()));
@@ -194,8 +221,17 @@ TEST_F(CredentialSet, ABrokenSetIsRefusedNamingTheFile) {
   fs::remove(files.identity_key("monitor"));
   expect_refused(dir_, "monitor", files.identity_key("monitor"), "does not exist");
   // Permissions signed by another CA.
-  fs::copy_file(theirs.permissions(), files.permissions(), fs::copy_options::overwrite_existing);
-  expect_refused(dir_, "world", files.permissions(), "not signed by the CA");
+  fs::copy_file(theirs.permissions("world"), files.permissions("world"),
+                fs::copy_options::overwrite_existing);
+  expect_refused(dir_, "world", files.permissions("world"), "not signed by the CA");
+  // Permissions of the right CA that grant another identity (agent 0, made whole again,
+  // holding the monitor's).
+  add_identity(dir_, "agent-0");
+  EXPECT_NO_THROW(check_credentials(dir_, "agent-0"));
+  fs::copy_file(files.permissions("monitor"), files.permissions("agent-0"),
+                fs::copy_options::overwrite_existing);
+  expect_refused(dir_, "agent-0", files.permissions("agent-0"),
+                 "grants nothing to the identity agent-0");
   fs::remove_all(other);
 }
 

@@ -15,6 +15,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "sextant/dds/join_watch.h"
 #include "sextant/dds/safe_type.h"
 #include "sextant/dds/topics.h"
 
@@ -121,6 +122,15 @@ class Participant {
   eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
   int domain() const { return domain_; }
 
+  /// The program's participant listener (participant discovery only; nullptr: none). The
+  /// participant's own listener is a JoinWatch that passes those callbacks on: use this, not
+  /// get()->set_listener(), which would replace it.
+  void set_listener(eprosima::fastdds::dds::DomainParticipantListener* listener) {
+    watch_.forward_to(listener);
+  }
+  /// What a secure participant refused so far (join_watch.h); zeros for a plain one.
+  JoinCounts join_counts() const { return watch_.counts(); }
+
   /// The topic `name` of type PubSubType (registered on first use, as SafePubSubType: an
   /// unreadable payload is dropped, never thrown into the middleware).
   template <class PubSubType>
@@ -132,12 +142,14 @@ class Participant {
   eprosima::fastdds::dds::Topic* topic_of(const std::string& name,
                                           eprosima::fastdds::dds::TypeSupport type);
 
+  JoinWatch watch_;  // declared first: it outlives the participant it listens to
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   std::mutex mutex_;
   int domain_ = 0;
+  bool secure_ = false;
 };
 
 }  // namespace sextant::dds

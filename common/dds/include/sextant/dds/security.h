@@ -30,35 +30,60 @@ struct Grant {
 };
 
 /// The grants of a run of `agents` agents (topic names of topics.h, secure layout): agent i
-/// writes only its command and status topics and reads only its sensing and spec; the world
-/// reads every agent's command and status and writes every sensing, spec and the telemetry;
-/// the monitor reads the telemetry only.
+/// writes only its command and status topics and reads only its sensing and spec (exact
+/// names); the world reads every agent's command and status and writes every sensing, spec and
+/// the telemetry (the patterns `sextant/command/*` ..., fnmatch as Fast DDS matches them: one
+/// grant of the same size for any number of agents); the monitor reads the telemetry only.
 std::vector<Grant> run_grants(int agents);
+/// Whether `grant` lets its identity write (`publish`) or read `topic` (fnmatch patterns).
+bool grants(const Grant& grant, const std::string& topic, bool publish);
 
 /// Domains every credential set is valid on (all Sextant allows, resolve_domain()).
 constexpr int kFirstDomain = 0, kLastDomain = 232;
 
-/// governance.xml: no unauthenticated participants, join access control, discovery and
-/// liveliness encrypted, RTPS messages signed, and every topic with read and write access
-/// control, encrypted metadata and encrypted payloads.
-std::string governance_xml();
-/// permissions.xml: one grant per identity (default DENY), valid from `not_before` to
-/// `not_after` (xs:dateTime, UTC).
-std::string permissions_xml(const std::vector<Grant>& grants, const std::string& not_before,
+/// The protection kinds of a governance (NONE, SIGN or ENCRYPT): of whole RTPS messages, of
+/// the discovery and liveliness builtins, and of every topic's submessages (metadata) and
+/// payloads (data).
+struct Protection {
+  const char* rtps;
+  const char* discovery;
+  const char* liveliness;
+  const char* metadata;
+  const char* data;
+};
+/// What a run's governance uses: every topic's payloads encrypted (AES-GCM, a key per writer,
+/// given to the readers the access control allowed), nothing else transformed. Fast DDS 2.9.1
+/// enforces only payload protection on what it receives; the other kinds it applies to what it
+/// sends and cost half the secure step and most of the secure start-up (docs/security.md,
+/// "Governance"; the measurements: docs/performance.md, "Secure cost").
+constexpr Protection kRunProtection{"NONE", "NONE", "NONE", "NONE", "ENCRYPT"};
+
+/// governance.xml: no unauthenticated participants, join access control, and every topic with
+/// read and write access control and the protection kinds of `protection`.
+std::string governance_xml(const Protection& protection = kRunProtection);
+/// The permissions document of one identity: its grant alone (default DENY), valid from
+/// `not_before` to `not_after` (xs:dateTime, UTC). One document per identity, not one for the
+/// run: every participant sends its permissions document in the authentication handshake, in
+/// one message no larger than the participant's largest (64 KB; Fast DDS 2.9.1
+/// SecurityManager.cpp:1061), and one document for a run of 64 agents is 64 KB
+/// (docs/security.md).
+std::string permissions_xml(const Grant& grant, const std::string& not_before,
                             const std::string& not_after);
 
 /// The files of a credential set in a directory (`sextant security init DIR`):
 ///   ca.pem ca.key                    the CA (ca.key: only to sign more; never copied to hosts)
 ///   governance.xml governance.p7s    the XML and its S/MIME signature by the CA
-///   permissions.xml permissions.p7s
 ///   identities/<name>.pem <name>.key one identity per process role
+///   identities/<name>.permissions.xml <name>.permissions.p7s   its permissions, signed
 struct CredentialFiles {
   explicit CredentialFiles(std::string directory);
   std::string dir;
   std::string ca_cert() const { return dir + "/ca.pem"; }
   std::string ca_key() const { return dir + "/ca.key"; }
   std::string governance() const { return dir + "/governance.p7s"; }
-  std::string permissions() const { return dir + "/permissions.p7s"; }
+  std::string permissions(const std::string& identity) const {
+    return dir + "/identities/" + identity + ".permissions.p7s";
+  }
   std::string identity_cert(const std::string& identity) const {
     return dir + "/identities/" + identity + ".pem";
   }
@@ -75,13 +100,15 @@ struct CredentialFiles {
 void create_credentials(const std::string& dir, int agents, int validity_days = 365);
 
 /// Makes one more identity signed by the set's CA (ca.key must be there): for an identity
-/// that the permissions do not name (tests), or to replace one.
+/// that no permissions name (tests), or to replace one's certificate and key (its permissions
+/// stay).
 void add_identity(const std::string& dir, const std::string& identity, int validity_days = 365);
 
 /// Checks that `identity` can join with the set in `dir` before a participant is made (Fast
 /// DDS only returns no participant): every file exists, the identity's certificate chains to
-/// ca.pem and is within its validity, its key matches it, and governance and permissions carry
-/// a valid signature of that CA. Throws InputError naming the file and what is wrong.
+/// ca.pem and is within its validity, its key matches it, governance and its permissions carry
+/// a valid signature of that CA, and the permissions name it. Throws InputError naming the
+/// file and what is wrong.
 void check_credentials(const std::string& dir, const std::string& identity);
 
 /// The dds.sec.* participant properties for `identity` of the set in `dir` (absolute paths).
