@@ -3,9 +3,8 @@
   Template for a run across hosts (docs/runtime.md): UDPv4 unicast between explicitly listed
   hosts, no multicast, SHM between processes on the same host. Copy this file, replace the
   addresses (THIS_HOST_ADDRESS: the address of the interface this host uses for the run;
-  PEER_*: the other hosts), and select it with `--profile-file FILE --profile sextant_udp` or
-  SEXTANT_PROFILES_FILE=FILE SEXTANT_PROFILE=sextant_udp. Nothing in the project loads this
-  file by default.
+  PEER_*: the other hosts), and select it with `--profile-file FILE --profile sextant_udp`.
+  Nothing in the project loads this file by default.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -35,9 +34,12 @@
         <builtin>
           <discovery_config>
             <discoveryProtocol>SIMPLE</discoveryProtocol>
-            <leaseDuration>
-              <sec>3</sec>
-            </leaseDuration>
+            <!-- No participant lease: nobody is ever dropped by one. A dead or cut-off process
+                 is seen by its writers' liveliness instead (an agent's status writer, 1 s; the
+                 world's spec writer, 3 s), so a partition ends without rediscovery, and no
+                 lease timer can race a participant's goodbye, which aborts Fast DDS 2.9.1
+                 (PDP.cpp:1140; docs/reliability.md, "Leaving a run"). -->
+            <leaseDuration>DURATION_INFINITY</leaseDuration>
             <leaseAnnouncement>
               <sec>0</sec>
               <nanosec>500000000</nanosec>

@@ -238,12 +238,6 @@ Participant::Participant(const ParticipantOptions& options)
     qos.wire_protocol().builtin.initialPeersList = peers;
   }
   if (options.discovery != Discovery::kSimple) apply_discovery(options, qos);
-  if (options.lease_s > 0.0) {
-    auto& discovery = qos.wire_protocol().builtin.discovery_config;
-    discovery.leaseDuration = eprosima::fastrtps::Duration_t(options.lease_s);
-    // Announced six times a lease, as the profile's 0.5 s of 3 s.
-    discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(options.lease_s / 6.0);
-  }
   if (options.secure()) {
     if (options.discovery != Discovery::kSimple) {
       // Fast DDS 2.9.1's PDPServer never authenticates a client, and the RTPS protection of
