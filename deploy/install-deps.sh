@@ -19,6 +19,7 @@ packages=(
   pybind11-dev python3-dev python3-pytest  # the Python module and its tests (docs/python.md)
   iproute2 nftables procps
   openssl  # the credentials of run --secure and security init (docs/security.md)
+  libssl-dev  # libcrypto: every process's check of its credentials (docs/security.md)
   dpkg-dev file  # cpack -G DEB: dpkg-shlibdeps, and file to find the programs
   help2man  # the manual pages, made from the programs' --help at build time
   lintian  # Debian's checker of the packages (test install.deb)

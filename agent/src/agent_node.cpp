@@ -126,10 +126,9 @@ DdsAgentTransport::~DdsAgentTransport() {
 void DdsAgentTransport::listen(AgentLogic& logic) {
   Endpoints& e = *endpoints_;
   e.logic = &logic;
-  // No status goes to it (StatusMask::none): it hears only of participants coming and going.
+  // It hears only of participants coming and going (through the participant's JoinWatch).
   e.participant_listener = std::make_unique<Endpoints::ParticipantListener>(logic);
-  e.participant.get()->set_listener(e.participant_listener.get(),
-                                    eprosima::fastdds::dds::StatusMask::none());
+  e.participant.set_listener(e.participant_listener.get());
   e.spec_reader = std::make_unique<SpecReader>(
       e.participant, dds::spec_topic(e.agent, e.layout),
       dds::reader_qos(dds::TopicKind::kFormationSpec, Mode::kLockstep),
@@ -158,7 +157,7 @@ void DdsAgentTransport::listen(AgentLogic& logic) {
 void DdsAgentTransport::stop_listening() {
   Endpoints& e = *endpoints_;
   if (!e.participant_listener) return;
-  e.participant.get()->set_listener(nullptr);  // it is destroyed before the participant
+  e.participant.set_listener(nullptr);  // it is destroyed before the participant
   e.spec_reader.reset();
   e.participant_listener.reset();
 }

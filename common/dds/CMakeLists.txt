@@ -1,5 +1,6 @@
+# OpenSSL's libcrypto: the checks of a credential set before a participant (credential_check.cpp).
 sextant_library(dds PUBLIC sextant::core sextant::app sextant::msgs fastrtps fastcdr
-  PRIVATE spdlog::spdlog)
+  PRIVATE spdlog::spdlog OpenSSL::Crypto)
 
 # The topic QoS profiles (deploy/profiles/topics.xml) built in, so that every program, an agent
 # program built elsewhere included, has them whatever profile file it is given.

@@ -134,8 +134,9 @@ void add_run(CLI::App& app, Context& context) {
   add_scheduling_options(*run, *options, Command::kRun);
   run->add_option("--discovery", options->discovery,
                   "auto (default: simple up to " + std::to_string(plan::kDiscoveryServerAbove) +
-                      " agents, server above), simple, or server: the world is the run's "
-                      "discovery server and the agents its clients (docs/runtime.md)")
+                      " agents, server above; always simple with --secure), simple, or "
+                      "server: the world is the run's discovery server and the agents its "
+                      "clients (docs/runtime.md)")
       ->check(CLI::IsMember({"auto", "simple", "server"}));
   run->add_option("--topics", options->topics,
                   "auto (default: per-agent with the discovery server and in secure runs, "

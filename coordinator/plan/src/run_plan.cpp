@@ -16,7 +16,18 @@ namespace sextant::plan {
 
 namespace {
 
+/// A secure run discovers by SIMPLE whatever its size: Fast DDS 2.9.1's discovery server
+/// carries no DDS-Security (it never authenticates its clients, and its announcements, RTPS-
+/// protected, assert in SecurityManager::encode_rtps_message: docs/security.md, "Discovery").
 bool use_discovery_server(const RunRequest& request, int agents) {
+  if (request.secure) {
+    if (request.discovery == "server") {
+      throw InputError("--discovery server: a secure run discovers by simple (Fast DDS 2.9's "
+                       "discovery server does not carry DDS-Security: docs/security.md); give "
+                       "--discovery simple or auto");
+    }
+    return false;
+  }
   return request.discovery == "server" ||
          (request.discovery == "auto" && agents > kDiscoveryServerAbove);
 }

@@ -121,6 +121,18 @@ TEST_F(RunPlanTest, ManyAgentsDiscoverThroughTheWorldOnTopicsOfTheirOwn) {
   request.topics = "shared";
   EXPECT_FALSE(resolve(request).discovery_server);
   EXPECT_EQ(resolve(request).topics, dds::TopicLayout::kShared);
+  // A secure run discovers by SIMPLE at any size (the 2.9.1 server carries no DDS-Security),
+  // and asking for the server under --secure is bad input.
+  request.secure = true;
+  request.topics = "auto";
+  request.discovery = "auto";
+  const RunPlan secure = resolve(request);
+  EXPECT_FALSE(secure.discovery_server);
+  EXPECT_EQ(secure.topics, dds::TopicLayout::kPerAgent);
+  const launcher::RunPlan sp = processes(secure, request, "/nonexistent-credentials");
+  EXPECT_EQ(std::find(sp.world.begin(), sp.world.end(), "--discovery"), sp.world.end());
+  request.discovery = "server";
+  EXPECT_THROW(resolve(request), InputError);
 }
 
 TEST_F(RunPlanTest, ARequestThatCannotRunIsBadInput) {
