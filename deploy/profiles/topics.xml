@@ -11,8 +11,13 @@
   - History KEEP_LAST 1: only the newest sample of anything matters (the command reader keeps
     64, since one topic carries the answers of many agents when the topics are shared).
   - sensing and command are BEST_EFFORT (a late sample is worth less than the next one; in
-    lockstep the world sends the sensing of silent agents again), bounded and unkeyed, and
-    preallocated: data sharing (zero copy through shared memory) between processes of a host.
+    lockstep the world sends the sensing of silent agents again), bounded, unkeyed and
+    preallocated, and go through the SHM transport, never by data sharing (Fast DDS's default
+    AUTO would take it for these types): a data-sharing writer wakes each reader by locking a
+    mutex in the reader's shared segment that is not robust, so an agent killed while that
+    mutex was held (a crash fault, kill -9, a real crash) left the world's reader thread to
+    time out on it and abort ('Interprocess mutex timeout when locking', 2 of 100 runs of 64
+    agents with crashes), where the SHM transport's ports survive a dead process.
   - formation_spec and agent_status are RELIABLE and TRANSIENT_LOCAL (a restarted agent gets its
     spec again; the world sees agents that became ready before it subscribed), keyed by agent
     (no limit on instances), allocated by size: the generated maximum of their unbounded
@@ -83,6 +88,7 @@
         <resourceLimitsQos><allocated_samples>2</allocated_samples></resourceLimitsQos>
       </topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <durability><kind>VOLATILE</kind></durability>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -96,6 +102,7 @@
         <resourceLimitsQos><allocated_samples>2</allocated_samples></resourceLimitsQos>
       </topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <durability><kind>VOLATILE</kind></durability>
         <reliability><kind>BEST_EFFORT</kind></reliability>
       </qos>
@@ -109,6 +116,7 @@
         <resourceLimitsQos><allocated_samples>2</allocated_samples></resourceLimitsQos>
       </topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <durability><kind>VOLATILE</kind></durability>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -122,6 +130,7 @@
         <resourceLimitsQos><allocated_samples>64</allocated_samples></resourceLimitsQos>
       </topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <durability><kind>VOLATILE</kind></durability>
         <reliability><kind>BEST_EFFORT</kind></reliability>
       </qos>

@@ -103,7 +103,7 @@ def segment_files(name):
     return [m.group(1), m.group(1) + "_el"] if m else [name]
 
 
-def assert_nothing_left(watcher, domain, data_sharing=True):
+def assert_nothing_left(watcher, domain):
     deadline = time.time() + 5.0
     while run_processes(domain) and time.time() < deadline:
         time.sleep(0.1)
@@ -118,9 +118,10 @@ def assert_nothing_left(watcher, domain, data_sharing=True):
     leftovers += [f for f in os.listdir(SHM) if port_of_domain(f, domain)]
     check(not leftovers, f"shared-memory files of the run left in {SHM}: {sorted(set(leftovers))}")
     check(watcher.shm, "the watcher saw no SHM file of the run: the check itself is broken")
-    # DDS-Security turns data sharing off (security_test.py): only plain runs must use it.
-    check(not data_sharing or any(n.startswith("fast_datasharing_") for n in watcher.shm),
-          "the watcher saw no data-sharing pool of the run: sensing/command not data-shared?")
+    # No topic goes by data sharing (deploy/profiles/topics.xml: a killed agent's held mutex
+    # aborted the world), so no run maps a data-sharing pool.
+    pools = sorted(n for n in watcher.shm if n.startswith("fast_datasharing_"))
+    check(not pools, f"the run mapped data-sharing pools (a topic went by data sharing): {pools}")
 
 
 # --- scenarios ----------------------------------------------------------------------------
@@ -186,14 +187,14 @@ def check_no_crash(out, output, allowed=()):
           f"a process was ended by a signal while leaving: {caught}\n{output}")
 
 
-def watched_run(args, scenario, out, *extra, expect=0, timeout=120, data_sharing=True):
+def watched_run(args, scenario, out, *extra, expect=0, timeout=120):
     watcher = RunWatcher(args.domain)
     watcher.start()
     process = start_run(args, scenario, out, *extra)
     code, output = finish_run(process, timeout)
     watcher.stop()
     check(code == expect, f"sextant run exited {code}, expected {expect}:\n{output}")
-    assert_nothing_left(watcher, args.domain, data_sharing)
+    assert_nothing_left(watcher, args.domain)
     check_no_crash(out, output)
     return watcher, output
 

@@ -217,9 +217,13 @@ TEST(DdsSamples, ObserversTakeHighIdsNotARunsOnes) {
   EXPECT_NE(a, b);  // the first one's ports are taken
 }
 
-TEST(DdsSamples, SensingAndCommandAreDataShareable) {
-  // Data sharing needs bounded, unkeyed types and preallocated writer memory (Fast DDS 2.9,
-  // DataWriterImpl::check_datasharing_compatible): all three hold for sensing and command.
+TEST(DdsSamples, SensingAndCommandNeverGoByDataSharing) {
+  // Their types would allow data sharing (bounded, unkeyed, preallocated writer memory: Fast
+  // DDS 2.9, DataWriterImpl::check_datasharing_compatible), and Fast DDS's default AUTO would
+  // take it; the profiles turn it OFF on both ends, since a data-sharing writer locks a
+  // non-robust mutex of the reader's segment and a killed agent left the world's reader to
+  // abort on it (deploy/profiles/topics.xml). OFF on one end would do; both are OFF so that
+  // neither a world nor an agent of another profile file brings it back.
   msg::SensingPubSubType sensing;
   msg::CommandPubSubType command;
   EXPECT_TRUE(sensing.is_bounded());
@@ -228,10 +232,11 @@ TEST(DdsSamples, SensingAndCommandAreDataShareable) {
   EXPECT_FALSE(command.m_isGetKeyDefined);
   for (TopicKind topic : {TopicKind::kSensing, TopicKind::kCommand}) {
     for (Mode mode : {Mode::kLockstep, Mode::kRealtime}) {
-      const auto qos = writer_qos(topic, mode);
-      EXPECT_EQ(qos.endpoint().history_memory_policy,
+      const auto writer = writer_qos(topic, mode);
+      EXPECT_EQ(writer.endpoint().history_memory_policy,
                 eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE);
-      EXPECT_NE(qos.data_sharing().kind(), eprosima::fastdds::dds::OFF);
+      EXPECT_EQ(writer.data_sharing().kind(), eprosima::fastdds::dds::OFF);
+      EXPECT_EQ(reader_qos(topic, mode).data_sharing().kind(), eprosima::fastdds::dds::OFF);
     }
   }
 }

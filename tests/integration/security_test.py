@@ -65,7 +65,7 @@ def run_beside(args, scenario, out, intruders, *extra):
         watcher.stop()
         results = [stop_intruder(intruder) for intruder in intruders]
     check(code == 0, f"sextant run exited {code}:\n{output}")
-    assert_nothing_left(watcher, args.domain, data_sharing=False)
+    assert_nothing_left(watcher, args.domain)
     return results, output
 
 
@@ -101,7 +101,7 @@ def case_lockstep_equals_sim(args):
     afterwards."""
     scenario = os.path.join(args.source_dir, FIG11)
     run_out, sim_out = os.path.join(args.work, "run"), os.path.join(args.work, "sim")
-    watcher, _ = watched_run(args, scenario, run_out, "--secure", data_sharing=False)
+    watcher, _ = watched_run(args, scenario, run_out, "--secure")
     # Fast DDS does not data-share protected topics: no process of the run maps a pool.
     pools = [n for n in watcher.shm if n.startswith("fast_datasharing_")]
     check(not pools, f"a secure run used data sharing: {pools}")
@@ -121,8 +121,7 @@ def case_keep_credentials(args):
     """--keep-credentials keeps the set the run made (mode 0700, keys 0600)."""
     scenario = os.path.join(args.source_dir, FIG11)
     out = os.path.join(args.work, "run")
-    watched_run(args, scenario, out, "--secure", "--keep-credentials", "--quiet",
-                data_sharing=False)
+    watched_run(args, scenario, out, "--secure", "--keep-credentials", "--quiet")
     kept = glob.glob(os.path.join(out, "credentials.*"))
     check(len(kept) == 1, f"kept credentials: {kept}")
     check(os.stat(kept[0]).st_mode & 0o777 == 0o700, "credentials dir not 0700")
@@ -151,7 +150,7 @@ def case_realtime_converges(args):
             monitor.kill()  # our own child, by its pid
             monitor.wait()
     check(code == 0, f"sextant run exited {code}:\n{output}")
-    assert_nothing_left(watcher, args.domain, data_sharing=False)
+    assert_nothing_left(watcher, args.domain)
     check(monitor_code == 0 and "the run finished" in monitor_output,
           "secure monitor output:\n" + monitor_output)
     s = summary(out)

@@ -87,6 +87,7 @@ void apply_common(Qos& qos, const Attributes& profile) {
   qos.history() = profile.topic.historyQos;
   qos.resource_limits() = profile.topic.resourceLimitsQos;
   qos.endpoint().history_memory_policy = profile.historyMemoryPolicy;
+  qos.data_sharing() = profile.qos.data_sharing;
 }
 
 }  // namespace

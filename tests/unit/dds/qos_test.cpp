@@ -19,7 +19,7 @@ struct Expected {
   fdds::DurabilityQosPolicyKind durability;
   int writer_depth, reader_depth;
   bool keyed;      // unlimited instances, one sample each
-  bool data_shared;  // preallocated (bounded type): data sharing
+  bool preallocated;  // bounded type: preallocated, and data sharing OFF (topics.xml says why)
   fdds::LivelinessQosPolicyKind liveliness;
   double lease_s;  // 0: infinite (Fast DDS's default)
 };
@@ -54,14 +54,16 @@ void expect_endpoint(const Qos& qos, const Expected& e, int depth) {
     EXPECT_EQ(qos.resource_limits().allocated_samples, depth == 1 ? 2 : depth);
   }
   EXPECT_EQ(qos.endpoint().history_memory_policy,
-            e.data_shared ? PREALLOCATED_WITH_REALLOC_MEMORY_MODE : DYNAMIC_REUSABLE_MEMORY_MODE);
+            e.preallocated ? PREALLOCATED_WITH_REALLOC_MEMORY_MODE : DYNAMIC_REUSABLE_MEMORY_MODE);
   EXPECT_EQ(qos.liveliness().kind, e.liveliness);
   if (e.lease_s > 0.0) {
     EXPECT_DOUBLE_EQ(seconds(qos.liveliness().lease_duration), e.lease_s);
   } else {
     EXPECT_EQ(qos.liveliness().lease_duration, eprosima::fastrtps::c_TimeInfinite);
   }
-  EXPECT_EQ(qos.data_sharing().kind(), fdds::AUTO);
+  // The types of the unbounded topics cannot be data-shared anyway (AUTO leaves them to the
+  // transports); the bounded ones could, and must not be (a killed agent's held mutex).
+  EXPECT_EQ(qos.data_sharing().kind(), e.preallocated ? fdds::OFF : fdds::AUTO);
 }
 
 TEST(TopicQos, EveryTopicHasTheQosOfTheTable) {
