@@ -50,7 +50,7 @@ Eigen::MatrixXd mean_orientation(const std::vector<Eigen::MatrixXd>& orientation
 }
 
 CollisionCondition collision_condition(const Scenario& scenario, const WorldState& initial,
-                                       double gamma) {
+                                       double gamma, bool commands_delayed) {
   CollisionCondition c;
   c.gamma = gamma;
   if (scenario.law != Law::kGlobal) {
@@ -59,6 +59,48 @@ CollisionCondition collision_condition(const Scenario& scenario, const WorldStat
         "Zhao & Zelazo prove Thm 12 for law (8)/(9) only: its proof needs |delta(t)| <= "
         "|delta(0)| (V-dot <= 0, (12)), which law (19) does not give: while the attitudes "
         "synchronise, the input h(t) of (21) can move the agents away from the target of Def. 8";
+    return c;
+  }
+  // The premise |delta(t)| <= |delta(0)| comes from V-dot <= 0 of (12) for law (8) applied
+  // exactly, at once, by every agent: whatever makes the applied velocity differ from (8)
+  // voids it.
+  std::vector<std::string> voids;
+  if (scenario.noise.active()) {
+    voids.push_back(
+        "the bearings (or attitudes) are sensed with noise, so the applied velocity "
+        "is not (8) of the true bearings");
+  }
+  bool kill = false, freeze = false, drop = false, delay = false;
+  for (const Fault& fault : scenario.faults) {
+    switch (fault_kind(fault)) {
+      case FaultKind::kKill:
+        kill = true;
+        break;
+      case FaultKind::kFreeze:
+        freeze = true;
+        break;
+      case FaultKind::kDrop:
+        drop = true;
+        break;
+      case FaultKind::kDelay:
+        delay = true;
+        break;
+    }
+  }
+  if (kill || freeze)
+    voids.push_back("agents are killed or frozen (faults), so they do not follow (8)");
+  if (drop) voids.push_back("samples are dropped (faults), so commands act on stale bearings");
+  if (delay || commands_delayed) {
+    voids.push_back(
+        "commands act late (a delay fault, or the transport's latency in realtime "
+        "mode), so the velocity is (8) of earlier bearings");
+  }
+  if (!voids.empty()) {
+    c.applies = false;
+    c.reason =
+        "Thm 12's proof needs |delta(t)| <= |delta(0)| (V-dot <= 0, (12)) of law (8) "
+        "applied exactly, which this run does not give: ";
+    for (size_t k = 0; k < voids.size(); ++k) c.reason += (k ? "; " : "") + voids[k];
     return c;
   }
   const Graph& graph = scenario.formation.graph;
@@ -163,7 +205,8 @@ void RunRecorder::event(nlohmann::json line, double t) {
 nlohmann::json RunRecorder::finish(const WorldState& final_state, long steps,
                                    nlohmann::json extra) {
   const FormationErrors errors = formation_errors(scenario_, final_state);
-  const CollisionCondition thm12 = collision_condition(scenario_, initial_);
+  const CollisionCondition thm12 =
+      collision_condition(scenario_, initial_, 0.0, mode_ == "realtime");
   nlohmann::json collision = {{"theorem", "Zhao & Zelazo Thm 12"}, {"applies", thm12.applies}};
   if (thm12.applies) {
     collision["delta0"] = thm12.delta0;

@@ -1,6 +1,7 @@
 // Run outputs: the error measures (bearing error 0 at the target and 2 at its point reflection,
 // |R - I|_F = 2 sqrt(2) |sin(theta / 2)|), the minimum distance, the chordal mean, the Thm 12
-// condition (law (8) only: the |delta(t)| <= |delta(0)| its proof needs fails under law (19)),
+// condition (law (8) applied exactly only: the |delta(t)| <= |delta(0)| its proof needs fails
+// under law (19), bearing noise, faults and a realtime run's latency),
 // the Assumption 2 entry of the summary, and the files of RunRecorder (17 significant digits
 // read back exactly).
 #include "sextant/model/record.h"
@@ -10,6 +11,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <sstream>
 
@@ -183,6 +185,73 @@ TEST(Unit, RecordTheorem12ConditionAppliesToLaw8Only) {
     std::ifstream in(dir / law_name(law) / "summary.json");
     EXPECT_EQ(nlohmann::json::parse(in).at("collision_condition"), thm12);
   }
+  fs::remove_all(dir);
+}
+
+TEST(Unit, RecordTheorem12ConditionDoesNotApplyWhenLaw8IsNotAppliedExactly) {
+  // Thm 12's proof needs |delta(t)| <= |delta(0)| from V-dot <= 0 of (12), i.e. law (8) of the
+  // true bearings applied at once by every agent: bearing noise, every kind of fault and a
+  // realtime run (commands act after the transport's latency) void it, each with its reason.
+  std::mt19937_64 rng(909);
+  const Scenario plain = target_scenario(rng, 3, Law::kGlobal, Eigen::MatrixXd::Identity(3, 3));
+  const WorldState x{plain.initial_positions, plain.initial_orientations};
+  ASSERT_TRUE(collision_condition(plain, x).applies);
+  ASSERT_TRUE(collision_condition(plain, x, 0.0, false).reason.empty());
+  struct Case {
+    std::string name;
+    std::function<void(Scenario&)> change;
+    bool realtime;
+    std::string says;  // in the reason
+  };
+  const std::vector<Case> cases = {
+      {"noise", [](Scenario& s) { s.noise.bearing_std_rad = 0.01; }, false, "noise"},
+      {"kill",
+       [](Scenario& s) {
+         s.faults.push_back(KillFault{1, 0.05, std::nullopt});
+       },
+       false, "killed or frozen"},
+      {"freeze",
+       [](Scenario& s) {
+         s.faults.push_back(FreezeFault{1, 0.0, 0.05});
+       },
+       false, "killed or frozen"},
+      {"drop",
+       [](Scenario& s) {
+         DropFault drop;
+         drop.until = 0.05;
+         drop.probability = 0.5;
+         s.faults.push_back(drop);
+       },
+       false, "dropped"},
+      {"delay",
+       [](Scenario& s) {
+         DelayFault delay;
+         delay.until = 0.05;
+         delay.delay_ms = 20.0;
+         s.faults.push_back(delay);
+       },
+       false, "act late"},
+      {"realtime", [](Scenario&) {}, true, "act late"},
+  };
+  for (const Case& c : cases) {
+    Scenario s = plain;
+    c.change(s);
+    const CollisionCondition thm12 = collision_condition(s, x, 0.0, c.realtime);
+    EXPECT_FALSE(thm12.applies) << c.name;
+    EXPECT_NE(thm12.reason.find("|delta(t)| <= |delta(0)|"), std::string::npos) << c.name;
+    EXPECT_NE(thm12.reason.find(c.says), std::string::npos) << c.name << ": " << thm12.reason;
+  }
+  // The summary of a realtime run says so too, without `satisfied`.
+  const fs::path dir = fs::path("/tmp") / ("sextant-record-thm12-rt-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  nlohmann::json summary;
+  {
+    RunRecorder recorder(plain, dir.string(), "realtime");
+    recorder.observe(0, 0.0, x, true);
+    summary = recorder.finish(x, 0);
+  }
+  EXPECT_FALSE(summary["collision_condition"].at("applies").get<bool>());
+  EXPECT_FALSE(summary["collision_condition"].contains("satisfied"));
   fs::remove_all(dir);
 }
 

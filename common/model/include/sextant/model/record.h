@@ -28,7 +28,10 @@ double min_pairwise_distance(const Eigen::Ref<const Eigen::MatrixXd>& positions)
 /// which holds there because V = |delta|^2 / 2 does not grow ((12)). Under law (19) the
 /// position error is driven by the input h(t) of (21) while the attitudes synchronise, and
 /// |delta| can grow, so for law (19) the condition does not apply (`applies` false, `reason`
-/// says why, nothing else is computed).
+/// says why, nothing else is computed). The same premise fails for law (8) when the velocity
+/// applied is not (8) of the true bearings at once: sensing noise, faults (kill, freeze, drop,
+/// delay) and `commands_delayed` (a realtime run, where commands act after the transport's
+/// latency); then too `applies` is false with the reasons.
 struct CollisionCondition {
   bool applies = true;
   std::string reason;  // why it does not apply
@@ -38,7 +41,7 @@ struct CollisionCondition {
   bool satisfied = false;
 };
 CollisionCondition collision_condition(const Scenario& scenario, const WorldState& initial,
-                                       double gamma = 0.0);
+                                       double gamma = 0.0, bool commands_delayed = false);
 
 /// Chordal mean of the attitudes (the synchronised Q* at the end of a run).
 Eigen::MatrixXd mean_orientation(const std::vector<Eigen::MatrixXd>& orientations);
