@@ -104,6 +104,10 @@ TEST(AnalyzeCli, BadInputExitsTwoNamingTheField) {
        "bearings[1]"},
       {"dimension: 2\nagents: 3\nbearings: [[1,0],[0,1],[1,0]]\nedges: [[0,1],[1,2],[2,0]]\n",
        "infeasible"},
+      // Squared distances of coordinates near 1e153 overflow (the analysis aborted with an
+      // internal error); positions are bounded by 1e100.
+      {"dimension: 2\npositions: [[0,0],[1e153,0],[0,1e153]]\nedges: [[0,1],[1,2],[2,0]]\n",
+       "positions[1][0]"},
   };
   int index = 0;
   for (const auto& [text, needle] : cases) {
@@ -114,6 +118,30 @@ TEST(AnalyzeCli, BadInputExitsTwoNamingTheField) {
     EXPECT_NE(r.err.find(needle), std::string::npos) << needle << " in: " << r.err;
   }
   EXPECT_EQ(run("analyze /nonexistent/formation.yaml").exit_code, 2);
+}
+
+TEST(AnalyzeCli, PositionsFarFromUnitScaleAreAnalysedLikeTheirScaledCopyOrRefused) {
+  // Bearings do not depend on the scale: a triangle with a pendant agent at 1e99 (near the
+  // bound of 1e100, its squared distances 1e198) gets the verdict, rank and components of the
+  // same at 1; at 1e-170 (squared distances underflow to 0) the agents coincide to the
+  // parser's tolerance, which refuses it naming the edge: never an internal error.
+  const std::string shape = "[[0,0],[S,0],[0,S],[S,S]]\nedges: [[0,1],[1,2],[2,0],[1,3]]\n";
+  std::map<std::string, CliRun> runs;
+  for (const std::string scale : {"1", "1e99", "1e-170"}) {
+    std::string text = "dimension: 2\npositions: " + shape;
+    for (size_t at; (at = text.find('S')) != std::string::npos;) text.replace(at, 1, scale);
+    runs[scale] = run("analyze " + write_file("scaled" + scale + ".yaml", text) + " --json");
+  }
+  ASSERT_EQ(runs["1"].exit_code, 0) << runs["1"].err;
+  ASSERT_EQ(runs["1e99"].exit_code, 0) << runs["1e99"].err;
+  const nlohmann::json unit = nlohmann::json::parse(runs["1"].out);
+  const nlohmann::json large = nlohmann::json::parse(runs["1e99"].out);
+  for (const char* key : {"infinitesimally_rigid", "rank", "rigid_components"}) {
+    EXPECT_EQ(large[key], unit[key]) << key;
+  }
+  EXPECT_FALSE(unit["infinitesimally_rigid"].get<bool>());
+  EXPECT_EQ(runs["1e-170"].exit_code, 2);
+  EXPECT_NE(runs["1e-170"].err.find("edges[0]"), std::string::npos) << runs["1e-170"].err;
 }
 
 TEST(AnalyzeCli, BearingFileIsSolvedAndAnalyzed) {

@@ -40,7 +40,7 @@ Formation parse_formation(const YAML::Node& node, const std::string& file,
 
   int n;
   if (has_positions) {
-    formation.positions = rows_of(f, f.get("positions"), f.name("positions"), d);
+    formation.positions = rows_of(f, f.get("positions"), f.name("positions"), d, kMaxCoordinate);
     n = static_cast<int>(formation.positions.cols());
     if (f.has("agents")) f.fail(f.name("agents"), "only with bearings (positions give the count)");
   } else {

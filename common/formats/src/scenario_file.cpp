@@ -78,7 +78,7 @@ void parse_initial(Fields& parent, Scenario& s) {
         pf.finish();
       } else {
         random_positions = false;
-        s.initial_positions = rows_of(f, node, "initial.positions", d);
+        s.initial_positions = rows_of(f, node, "initial.positions", d, yaml_fields::kMaxCoordinate);
         if (s.initial_positions.cols() != n) {
           f.fail("initial.positions", "needs one row per agent: " + std::to_string(n) +
                                           " agents, " + std::to_string(s.initial_positions.cols()) +

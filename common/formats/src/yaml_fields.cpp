@@ -14,7 +14,7 @@ std::string show(const YAML::Node& node) {
 }
 
 Eigen::VectorXd vector_of(const Fields& f, const YAML::Node& row, const std::string& field,
-                          int size) {
+                          int size, double bound) {
   if (!row.IsSequence()) f.fail(field, "must be a list of " + std::to_string(size) + " numbers", row);
   if (static_cast<int>(row.size()) != size) {
     f.fail(field, "must have " + std::to_string(size) + " numbers, has " +
@@ -22,17 +22,17 @@ Eigen::VectorXd vector_of(const Fields& f, const YAML::Node& row, const std::str
   }
   Eigen::VectorXd v(size);
   for (int a = 0; a < size; ++a) {
-    v(a) = f.number_of(row[a], field + "[" + std::to_string(a) + "]", -kUnbounded, kUnbounded);
+    v(a) = f.number_of(row[a], field + "[" + std::to_string(a) + "]", -bound, bound);
   }
   return v;
 }
 
 Eigen::MatrixXd rows_of(const Fields& f, const YAML::Node& list, const std::string& field,
-                        int width) {
+                        int width, double bound) {
   if (!list.IsSequence() || list.size() == 0) f.fail(field, "must be a non-empty list of rows", list);
   Eigen::MatrixXd out(width, list.size());
   for (size_t i = 0; i < list.size(); ++i) {
-    out.col(i) = vector_of(f, list[i], field + "[" + std::to_string(i) + "]", width);
+    out.col(i) = vector_of(f, list[i], field + "[" + std::to_string(i) + "]", width, bound);
   }
   return out;
 }

@@ -25,8 +25,12 @@ constexpr double kMaxMilliseconds = 1e6;  // latencies [ms]
 constexpr double kMaxGain = 1e6;
 constexpr long kMaxCount = 1000000000;  // agent indices and counts, recording periods
 constexpr int kMaxDimension = 16;
-// No bound at all: every finite double (rows of positions, bearings, quaternions).
+// No bound at all: every finite double (rows of bearings, quaternions).
 constexpr double kUnbounded = 1e300;
+// Coordinates of positions: squared distances of the largest stay far from overflow (|e|^2
+// below 4 d 1e200 for d <= 16), and the sums over 10^9 agents of the analyses too. Bearings
+// do not depend on the scale, so nothing is lost by writing a formation smaller.
+constexpr double kMaxCoordinate = 1e100;
 // The largest DDS domain id: the RTPS port of a participant, 7400 + 250 domain + offsets,
 // must fit into 16 bits.
 constexpr long kMaxDomain = 232;
@@ -177,12 +181,12 @@ class Fields {
   std::set<std::string> used_;
 };
 
-/// A list of `size` numbers at `row`, any finite values.
+/// A list of `size` numbers at `row`, each in [-bound, bound] (any finite value by default).
 Eigen::VectorXd vector_of(const Fields& f, const YAML::Node& row, const std::string& field,
-                          int size);
-/// A non-empty list of rows of `width` numbers, one column each.
+                          int size, double bound = kUnbounded);
+/// A non-empty list of rows of `width` numbers in [-bound, bound], one column each.
 Eigen::MatrixXd rows_of(const Fields& f, const YAML::Node& list, const std::string& field,
-                        int width);
+                        int width, double bound = kUnbounded);
 
 /// The YAML document of a file, or an InputError naming it.
 YAML::Node load_yaml(const std::string& path);
