@@ -418,10 +418,14 @@ class Watcher(threading.Thread):
         super().__init__(daemon=True)
         self.processes = processes
         self.shm = {p.pid: set() for p in processes}
+        # pid -> True once its maps showed libfastrtps: the watcher read that process's maps
+        # while it ran (an empty self.shm[pid] then means "mapped nothing", not "not looked").
+        self.saw_fastdds = {p.pid: False for p in processes}
         self.done = threading.Event()
 
     def add(self, process):
         self.shm.setdefault(process.pid, set())
+        self.saw_fastdds.setdefault(process.pid, False)
         self.processes.append(process)
 
     def poll_once(self):
@@ -437,6 +441,8 @@ class Watcher(threading.Thread):
                 with open(f"/proc/{p.pid}/maps") as maps:
                     for line in maps:
                         path = line.split(maxsplit=5)[-1].strip()
+                        if "libfastrtps" in path:
+                            self.saw_fastdds[p.pid] = True
                         if path.startswith(SHM + "/"):
                             name = os.path.basename(path).replace(" (deleted)", "")
                             self.shm[p.pid].add(name)

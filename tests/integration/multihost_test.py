@@ -20,8 +20,8 @@ Asserted:
   datagrams reached a socket (the world is alone in A); no namespace sent a multicast or
   broadcast packet;
 - no shared memory connected the two sides (both namespaces see the same /dev/shm): no
-  process maps a fast_datasharing_* file of the other side, the Fast DDS host ids (GUID prefix
-  bytes 2-3) differ between the hosts, and no SHM transport file is used;
+  process maps a fast_datasharing_* pool (data sharing is off in the profiles) and no SHM
+  transport file is used, with every process's maps read while it ran;
 - afterwards no process, namespace, veth or /dev/shm file of the test is left.
 
 Exit 77 (ctest: skipped) when network namespaces cannot be made here (not root, no
@@ -46,8 +46,7 @@ import time
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..",
                                 "deploy", "netns"))
 from hosts import (SHM, PROFILE_NAME, Failure, Hosts, Process, Run, Skip, State,  # noqa: E402
-                   Watcher, check, cleanup as cleanup_run, guid_prefix, port_of_domain,
-                   prefix_pid_bits)
+                   Watcher, check, cleanup as cleanup_run, port_of_domain)
 
 FIG12 = "deploy/scenarios/fig12_frameless_3d.yaml"
 SKIP = 77
@@ -91,12 +90,6 @@ def scenario_file(args):
     with open(short, "w") as f:
         f.write(text)
     return short, args.steps
-
-
-# --- shared memory ---------------------------------------------------------------------------
-
-def prefix_host_id(prefix):
-    return prefix[2] + prefix[3]
 
 
 # --- the case ------------------------------------------------------------------------------
@@ -253,50 +246,18 @@ def multihost(args, net, state):
               f"{net.names[side]}: {delta[side]['InDatagrams']} UDP datagrams delivered < "
               f"{due} samples")
 
-    # No shared memory between the hosts. Every data-sharing file carries the GUID prefix of
-    # its owner (a writer's pool, a reader's notification segment); a data-shared sample
-    # would have the reader map the writer's pool and the writer map the reader's segment.
-    # A participant's GUID prefix carries its host id (bytes 2-3) and pid (bytes 4-5); the
-    # discovery server's is Fast DDS's fixed one of the domain (44.53.<domain>.5f.45.50.52.4f.
-    # 53.49.4d.41, "DS" ... "EPROSIMA"), with neither.
-    server_prefix = ["44", "53", f"{args.domain:x}", "5f", "45", "50", "52", "4f", "53", "49",
-                     "4d", "41"]
-    server = args.discovery == "server"
-
-    def own(p, prefix):
-        if server and p is world:
-            return [int(x, 16) for x in prefix] == [int(x, 16) for x in server_prefix]
-        return prefix_pid_bits(prefix) == p.pid & 0xFFFF
-
-    prefixes = {}
+    # No shared memory between the hosts (both namespaces see the same /dev/shm): no process
+    # maps a data-sharing pool at all (the profiles turn data sharing off: topics.xml) nor an
+    # SHM transport file (below). The watcher read every process's maps while it ran.
     for p in run.processes:
-        own_files = [guid_prefix(n) for n in watcher.shm[p.pid]
-                     if guid_prefix(n) and own(p, guid_prefix(n))]
-        check(own_files, f"{p.label} mapped no data-sharing file of its own: the check itself "
-                         f"is blind (seen: {sorted(watcher.shm[p.pid])})")
-        prefixes[p.pid] = {".".join(x[:8]): prefix_host_id(x) for x in own_files}
-    world_prefixes = prefixes[world.pid]
-    agent_prefixes = set().union(*(prefixes[a.pid] for a in agents))
-    for p in run.processes:
-        other = agent_prefixes if p is world else world_prefixes
-        foreign = [n for n in watcher.shm[p.pid]
-                   if guid_prefix(n) and ".".join(guid_prefix(n)[:8]) in other]
-        check(not foreign, f"{p.label} mapped data-sharing files of the other host: {foreign}")
-    # The host id is what Fast DDS compares to decide that a locator (SHM) is of its own host;
-    # it hashes the host's IPv4 addresses, so each namespace has its own.
-    host_ids = {h: set() for h in hosts if not (server and h == "a")}
-    if not server:
-        host_ids["a"] = set(world_prefixes.values())
-    for i, a in enumerate(agents):
-        host_ids[host_of[i]] |= set(prefixes[a.pid].values())
-    check(all(len(ids) == 1 for ids in host_ids.values()) and
-          len(set().union(*host_ids.values())) == len(host_ids),
-          f"Fast DDS host ids (GUID prefix bytes 2-3) by host: {host_ids}")
+        check(watcher.saw_fastdds.get(p.pid), f"{p.label}: the watcher never read its maps "
+                                              f"(no libfastrtps seen): the check itself is blind")
+        pools = sorted(n for n in watcher.shm[p.pid] if n.startswith("fast_datasharing_"))
+        check(not pools, f"{p.label} mapped data-sharing pools: {pools}")
     shm_transport = [n for n in set().union(*watcher.shm.values()) if n.startswith("fastrtps_")]
     shm_transport += [n for n in os.listdir(SHM) if port_of_domain(n, args.domain)]
     check(not shm_transport, f"SHM transport files used by the run: {sorted(shm_transport)}")
-    print(f"Fast DDS host ids: {dict((h, ids.pop()) for h, ids in host_ids.items())}; no "
-          f"data-sharing file mapped across the hosts")
+    print("no data-sharing pool and no SHM transport file mapped by any process of the run")
     print(f"run: {steps} steps, startup {s['startup_s']:.2f} s, world + agents {elapsed:.1f} s, "
           f"sensing resent {s.get('sensing_resent')}")
 

@@ -307,6 +307,7 @@ void Participant::prime_client_locators(const ParticipantOptions& options) {
   eprosima::fastdds::dds::DataWriterQos qos = eprosima::fastdds::dds::DATAWRITER_QOS_DEFAULT;
   qos.reliability().kind = eprosima::fastdds::dds::BEST_EFFORT_RELIABILITY_QOS;
   qos.durability().kind = eprosima::fastdds::dds::VOLATILE_DURABILITY_QOS;
+  qos.data_sharing().off();  // no pool in /dev/shm for a writer that never writes
   for (int id = 1; id <= options.max_peer_id; ++id) {
     rtps_ns::Locator_t locator;
     locator.kind = LOCATOR_KIND_UDPv4;
