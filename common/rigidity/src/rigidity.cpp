@@ -152,16 +152,20 @@ double rigidity_eigenvalue(const Graph& graph, const Eigen::Ref<const Bearings>&
                          d, graph.agents());
 }
 
-int complete_graph_rank(const Eigen::Ref<const Configuration>& positions) {
+Graph distinct_position_pairs(const Eigen::Ref<const Configuration>& positions) {
   const int n = static_cast<int>(positions.cols());
-  // The rows of R~^K: the pairs at distinct positions (a pair at one position has no bearing).
   std::vector<Edge> pairs;
   for (int i = 0; i < n; ++i) {
     for (int j = i + 1; j < n; ++j) {
       if ((positions.col(j) - positions.col(i)).norm() > 0.0) pairs.push_back({i, j});
     }
   }
-  const Graph distinct_pairs(n, std::move(pairs));
+  return Graph(n, std::move(pairs));
+}
+
+int complete_graph_rank(const Eigen::Ref<const Configuration>& positions) {
+  // The rows of R~^K: the pairs at distinct positions (a pair at one position has no bearing).
+  const Graph distinct_pairs = distinct_position_pairs(positions);
   return numerical_rank(Eigen::MatrixXd(
       bearing_matrix_from_bearings(distinct_pairs, bearings_of(distinct_pairs, positions))));
 }

@@ -560,13 +560,7 @@ RigidityReport analyze_rigidity_sparse(const Graph& graph,
   // collinear positions need the rank computed.
   int rank_complete = report.required_rank;
   if (!report.infinitesimally_rigid && collinear(positions)) {
-    std::vector<Edge> pairs;
-    for (int i = 0; i < n; ++i) {
-      for (int j = i + 1; j < n; ++j) {
-        if ((positions.col(j) - positions.col(i)).norm() > 0.0) pairs.push_back({i, j});
-      }
-    }
-    const Graph distinct_pairs(n, std::move(pairs));
+    const Graph distinct_pairs = distinct_position_pairs(positions);
     rank_complete = sparse_rank(
         bearing_matrix_from_bearings(distinct_pairs, bearings_of(distinct_pairs, positions)));
   }

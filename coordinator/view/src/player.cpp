@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "sextant/base/error.h"
+
 namespace sextant::view {
 
 namespace {
@@ -72,7 +74,7 @@ void Player::seek(double t_s) {
   const double start = seconds(recording_.start_ns());
   const double end = seconds(recording_.end_ns());
   if (!std::isfinite(t_s) || t_s < start - 1e-9 || t_s > end + 1e-9) {
-    throw std::invalid_argument("seek: t = " + std::to_string(t_s) +
+    throw InputError("seek: t = " + std::to_string(t_s) +
                                 " s lies outside the recording (" + std::to_string(start) +
                                 " .. " + std::to_string(end) + " s)");
   }
@@ -88,7 +90,7 @@ void Player::seek(double t_s) {
 
 void Player::set_speed(double speed) {
   if (!std::isfinite(speed) || speed <= 0.0 || speed > kMaxSpeed) {
-    throw std::invalid_argument("speed " + std::to_string(speed) +
+    throw InputError("speed " + std::to_string(speed) +
                                 ": must be a positive factor of real time, at most 1e9");
   }
   {
@@ -158,13 +160,13 @@ nlohmann::json Player::state() {
 
 nlohmann::json Player::command(const nlohmann::json& request) {
   if (!request.is_object() || !request.contains("op") || !request["op"].is_string()) {
-    throw std::invalid_argument("a playback request is {\"op\": \"play\" | \"pause\" | \"seek\" | "
+    throw InputError("a playback request is {\"op\": \"play\" | \"pause\" | \"seek\" | "
                                 "\"speed\", ...}");
   }
   const std::string op = request["op"].get<std::string>();
   const auto number = [&](const char* field) {
     if (!request.contains(field) || !request[field].is_number()) {
-      throw std::invalid_argument(op + ": field " + field + " must be a number");
+      throw InputError(op + ": field " + field + " must be a number");
     }
     return request[field].get<double>();
   };
@@ -178,7 +180,7 @@ nlohmann::json Player::command(const nlohmann::json& request) {
   } else if (op == "speed") {
     set_speed(number("speed"));
   } else {
-    throw std::invalid_argument("unknown playback op \"" + op.substr(0, 32) + "\"");
+    throw InputError("unknown playback op \"" + op.substr(0, 32) + "\"");
   }
   return state();
 }

@@ -454,7 +454,7 @@ http::response<http::string_body> Impl::playback(const http::request<http::strin
       try {
         body = nlohmann::json::parse(request.body());
       } catch (const nlohmann::json::exception&) {
-        throw std::invalid_argument("the request body is not JSON");
+        throw InputError("the request body is not JSON");
       }
       answer = control->command(body);
     } else if (request.method() == http::verb::get) {
@@ -462,7 +462,7 @@ http::response<http::string_body> Impl::playback(const http::request<http::strin
     } else {
       return Http::error_response(request, http::status::method_not_allowed, "GET or POST\n");
     }
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     return Http::error_response(request, http::status::bad_request, std::string(e.what()) + "\n");
   }
   http::response<http::string_body> response{http::status::ok, request.version()};

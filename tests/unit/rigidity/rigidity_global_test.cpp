@@ -85,6 +85,18 @@ TEST(RigidityGlobal, CollinearCompleteGraphLosesNMinusTwoDimensions) {
   EXPECT_EQ(complete_graph_rank(p), numerical_rank(bearing_rigidity_matrix(Graph::complete(n), p)));
 }
 
+TEST(RigidityGlobal, DistinctPositionPairsLeaveOutOnlyThePairsAtOnePosition) {
+  // Agents 0 and 2 share a position: G^K less that one pair, in order (Thm 2's rows).
+  Configuration p(2, 4);
+  p << 0.0, 1.0, 0.0, 2.0, 0.0, 0.0, 0.0, 1.0;
+  const Graph pairs = distinct_position_pairs(p);
+  EXPECT_EQ(pairs.agents(), 4);
+  const std::vector<Edge> expected = {{0, 1}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+  ASSERT_EQ(pairs.edge_count(), static_cast<int>(expected.size()));
+  EXPECT_EQ(pairs.edges(), expected);
+  EXPECT_EQ(distinct_position_pairs(Configuration::Random(3, 5)).edge_count(), 10);  // all of G^K
+}
+
 TEST(RigidityGlobal, CollinearPathIsGloballyButNotInfinitesimallyRigid) {
   // Zhao & Zelazo Fig. 2(a) and the remark after Thm 5.
   Configuration p(2, 3);

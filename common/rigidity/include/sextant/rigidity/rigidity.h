@@ -67,6 +67,10 @@ int required_rank(int d, int n);
 /// Pairs of agents at the same position have no bearing and give no rows.
 int complete_graph_rank(const Eigen::Ref<const Configuration>& positions);
 
+/// The complete graph G^K without the pairs of agents at one position (they have no bearing):
+/// the rows of R^K that Thm 2 compares, for the dense and the sparse analysis alike.
+Graph distinct_position_pairs(const Eigen::Ref<const Configuration>& positions);
+
 struct RigidityReport {
   int dimension = 0;
   int agents = 0;

@@ -33,7 +33,7 @@ struct ServerOptions {
 
 /// What answers /api/playback: a replay's player. state() is its JSON state; command() carries
 /// out {"op": "play" | "pause" | "seek", "t": seconds, "speed": factor} and throws
-/// std::invalid_argument (-> HTTP 400 with the message) for a bad one. Called on the I/O thread.
+/// InputError (-> HTTP 400 with the message) for a bad one. Called on the I/O thread.
 class PlaybackControl {
  public:
   virtual ~PlaybackControl() = default;
