@@ -90,11 +90,13 @@ async function replay() {
 
 async function live() {
   // --live SCENARIO --run-dir DIR --domain D: the page of `sextant run SCENARIO --view 0`.
-  const run = await startRun(a.sextant, [a.live, "--out", a["run-dir"], "--domain", a.domain]);
+  // The browser first: on a loaded machine its start would otherwise eat the run's seconds.
   const browser = await openBrowser();
+  let run = null;
   try {
     const page = await browser.context.newPage();
     page.on("pageerror", (e) => fail(`page error: ${e.message} ${e.stack}`));
+    run = await startRun(a.sextant, [a.live, "--out", a["run-dir"], "--domain", a.domain]);
     await page.goto(run.url);
     await waitFor("the page to draw the live formation", () => page.evaluate(() =>
       window.sextantView && window.sextantView.agents > 0 && window.sextantView.frames > 5 &&
@@ -107,13 +109,15 @@ async function live() {
     checkDrawn("live", await pixels(page), n);
     if (a.screenshots) await page.screenshot({ path: join(a.screenshots, "view_live.png") });
     const code = await run.exited;
-    check(code === 0, `sextant run --view exited ${code}`);
+    // 0 converged, 1 not converged within the scenario's time (a realtime run on a loaded
+    // machine may fall short of the tolerance): both are runs the view watched to their end.
+    check(code === 0 || code === 1, `sextant run --view exited ${code}`);
     const steps = JSON.parse(readFileSync(`${a["run-dir"]}/summary.json`, "utf8")).steps;
     await waitFor("the page at the run's last step", async () => Number(await page.textContent("#step")) === steps, 10000);
     console.log(`page (live): ${n} agents drawn, step ${first} -> ${steps} (the run's last)`);
   } finally {
     await browser.close();
-    if (running(run.process)) run.process.kill("SIGINT");
+    if (run && running(run.process)) run.process.kill("SIGINT");
   }
 }
 
