@@ -143,6 +143,12 @@ TEST(Enforcement, CollinearAgentsCannotBeMadeRigid) {
   p << 0, 1, 2.5, 4, 0, 0, 0, 0;
   const Enforcement e = suggest_edges(g, p);
   EXPECT_FALSE(e.rigid);
+  // Nothing is suggested (an edge that adds no rank is not an edge to add), and what is
+  // missing is still reported: rank 3 of the 5 required, so two edges at least.
+  EXPECT_TRUE(e.added.empty());
+  EXPECT_EQ(e.rank_deficiency, 2);
+  EXPECT_EQ(e.lower_bound, 2);
+  EXPECT_EQ(e.initial_components, 1);
 }
 
 }  // namespace

@@ -71,8 +71,9 @@ TEST(Localization, NoisyBearingsLocalizeCloseToTheTruth) {
     const ComponentEmbedding edge = localize_edge_based(f.graph, noisy, component);
     const ComponentEmbedding node = localize_node_based(f.graph, noisy, component);
     const Configuration truth = truth_of(edge, f.positions);
-    EXPECT_LT((edge.positions - truth).norm(), 1e-2);
-    EXPECT_LT((node.positions - truth).norm(), 1e-2);
+    // Within ten noise levels (sigma = 1e-4; the estimates are 2.0e-4 and 2.4e-4 off).
+    EXPECT_LT((edge.positions - truth).norm(), 10 * 1e-4);
+    EXPECT_LT((node.positions - truth).norm(), 10 * 1e-4);
     EXPECT_GE(edge.scales.minCoeff(), 0.0);
   }
 }

@@ -91,13 +91,13 @@ TEST(SparseRank, RigidFrameworkOfAThousandAgentsNeverReportsAZeroEigenvalue) {
   const Formation f = testing::random_henneberg_framework(rng, 1000);
   const RigidityReport r = analyze_rigidity_sparse(f.graph, f.positions);
   ASSERT_TRUE(r.infinitesimally_rigid);
-  if (std::isnan(r.rigidity_eigenvalue)) {
-    EXPECT_FALSE(r.rigidity_eigenvalue_unresolved.empty());
-  } else {
-    EXPECT_GT(r.rigidity_eigenvalue, 0.0);
-    // A Ritz value bounds lambda_{d+2} from above; the dense SVD of this R~ gives 2.5466e-16.
-    EXPECT_NEAR(r.rigidity_eigenvalue, 2.5466e-16, 1e-4 * 2.5466e-16);
-  }
+  // The seed fixes the framework, so the outcome is fixed too: resolved, positive, and the
+  // dense SVD's value (a Ritz value bounds lambda_{d+2} from above; the dense SVD of this R~
+  // gives 2.5466e-16). NaN (unresolved) fails here.
+  ASSERT_FALSE(std::isnan(r.rigidity_eigenvalue)) << r.rigidity_eigenvalue_unresolved;
+  EXPECT_TRUE(r.rigidity_eigenvalue_unresolved.empty());
+  EXPECT_GT(r.rigidity_eigenvalue, 0.0);
+  EXPECT_NEAR(r.rigidity_eigenvalue, 2.5466e-16, 1e-4 * 2.5466e-16);
 }
 
 }  // namespace
