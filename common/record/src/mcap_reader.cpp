@@ -309,7 +309,10 @@ void McapReader::scan() {
         if (ih.get<std::uint8_t>() != mcap::kMessageIndex) break;
         const auto index_length = ih.get<std::uint64_t>();
         if (index_length > size_ - next - 9) break;
-        Cursor ic(read_at(next + 9, std::min<std::uint64_t>(index_length, 2)));
+        // The channel id's bytes kept alive while the cursor reads them (a Cursor is a view).
+        const std::string index_channel =
+            read_at(next + 9, std::min<std::uint64_t>(index_length, 2));
+        Cursor ic(index_channel);
         offsets[ic.get<std::uint16_t>()] = next;
         next += 9 + index_length;
       }
