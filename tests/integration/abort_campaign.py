@@ -23,24 +23,20 @@ import subprocess
 import sys
 import time
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from dds_runtime_test import run_processes  # noqa: E402
+
 FATAL = {signal.SIGABRT: "SIGABRT", signal.SIGSEGV: "SIGSEGV", signal.SIGBUS: "SIGBUS",
          signal.SIGFPE: "SIGFPE", signal.SIGILL: "SIGILL"}
 CAUGHT = "after its outputs were complete"
 
 
 def agent_pid(domain, agent):
-    for entry in os.listdir("/proc"):
-        if not entry.isdigit():
-            continue
-        try:
-            with open(f"/proc/{entry}/cmdline", "rb") as f:
-                argv = [a.decode(errors="replace") for a in f.read().split(b"\0") if a]
-        except OSError:
-            continue
-        if (argv and os.path.basename(argv[0]) == "sextant-agent" and "--domain" in argv and
-                argv[argv.index("--domain") + 1] == str(domain) and
+    """The pid of agent `agent`'s process on `domain` (dds_runtime_test's scan of /proc)."""
+    for pid, argv in run_processes(domain).items():
+        if (os.path.basename(argv[0]) == "sextant-agent" and "--agent" in argv and
                 argv[argv.index("--agent") + 1] == str(agent)):
-            return int(entry)
+            return pid
     return None
 
 
