@@ -75,6 +75,42 @@ TEST(Unit, RecordingThreadKeepsTheOrderAndDropsNothing) {
   EXPECT_EQ(sink.written.size(), 600u);
 }
 
+// The callers wake the thread once per row, not once per DDS sample: a step of 256 agents
+// (512 samples) costs the world's threads one wake-up of the recording thread.
+TEST(Unit, RecordingThreadWakesForRowsNotForEverySample) {
+  SlowSink sink(std::chrono::microseconds(0));
+  RecordingThread thread(sink, small_run(true), 1 << 20);
+  Row row;
+  row.p_W = Eigen::Matrix3Xd::Zero(3, 2);
+  row.p_W(0, 1) = 1.0;
+  row.q_W_B = Eigen::Matrix4Xd::Zero(4, 2);
+  row.q_W_B.row(0).setOnes();
+  row.scale = 1.0;
+  for (int step = 0; step < 3; ++step) {
+    const std::uint64_t before = thread.wake_ups();
+    for (int k = 0; k < 500; ++k) {
+      thread.sensing(step * 0.01, "sensing " + std::to_string(k));
+      thread.command(step * 0.01, "command " + std::to_string(k));
+    }
+    EXPECT_EQ(thread.wake_ups(), before);  // the samples only joined the queue
+    row.step = step;
+    row.t = step * 0.01;
+    thread.row(row);
+    // The row woke the thread (unless the last row's wake-up is still pending), which takes
+    // the step's 1000 samples and the row at once.
+    EXPECT_LE(thread.wake_ups(), before + 1);
+    if (step == 0) {
+      EXPECT_EQ(thread.wake_ups(), 1u);
+    }
+  }
+  EXPECT_EQ(thread.finish(), "");
+  // Everything written, in order: 1000 samples then the row's /agents, /formation, /errors
+  // (and /status once, at the first row).
+  ASSERT_EQ(sink.written.size(), 3u * (1000 + 3) + 2);
+  EXPECT_EQ(std::get<0>(sink.written[0]), kSensingTopic);
+  EXPECT_EQ(std::get<0>(sink.written[1000]), kAgentsTopic);
+}
+
 TEST(Unit, RecordingThreadReportsTheSinksError) {
   SlowSink sink(std::chrono::microseconds(0), 5);
   RecordingThread thread(sink, small_run(false), 1 << 20);

@@ -7,9 +7,16 @@
 // Safe to call from several threads (the world's step thread and the middleware's receive
 // threads). When more than `max_queued_bytes` wait, a call waits for the thread: nothing is
 // ever dropped, the recording only slows the run down if it cannot keep up.
+//
+// The callers do not wake the thread for every item: a DDS sample (hundreds per step at 256
+// agents) only joins the queue; a row, an event or metadata (once per recorded step), a queue
+// a quarter full, or finish() wakes it, and it then takes everything queued at once. So a step
+// costs its callers one wake-up of this thread, not one per sample (docs/performance.md,
+// "Recording").
 
 #include <condition_variable>
 #include <cstddef>
+#include <cstdint>
 #include <deque>
 #include <memory>
 #include <mutex>
@@ -41,6 +48,9 @@ class RecordingThread {
   /// "" when all was written.
   std::string finish();
 
+  /// How many times a call woke the thread (which then takes all that is queued).
+  std::uint64_t wake_ups() const;
+
  private:
   struct RowItem {
     Row row;
@@ -63,15 +73,21 @@ class RecordingThread {
   };
   using Item = std::variant<RowItem, EventItem, SampleItem, MetadataItem>;
 
-  void push(Item item, std::size_t bytes);
+  /// `wake`: the thread is woken for this item (a row, event or metadata), not only queued.
+  void push(Item item, std::size_t bytes, bool wake);
   void loop();
+  void write(Item& item);  // on the thread
 
   RunChannels channels_;
   const std::size_t max_queued_bytes_;
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  std::deque<std::pair<Item, std::size_t>> queue_;
-  std::size_t queued_bytes_ = 0;
+  mutable std::mutex mutex_;
+  std::condition_variable work_;  // the thread waits on it: woken_ or stopping_
+  std::condition_variable room_;  // callers wait on it while the queue is over the bound
+  std::deque<Item> queue_;
+  std::size_t queued_bytes_ = 0;  // queued, or taken by the thread and not yet written
+  bool woken_ = false;            // the thread has work to take
+  int callers_waiting_ = 0;       // callers waiting on room_
+  std::uint64_t wake_ups_ = 0;
   bool stopping_ = false;
   bool finished_ = false;
   std::string error_;
