@@ -1,7 +1,7 @@
 # Writes OUTPUT: a C++ source with the text of IDL_DIR/<name>.idl for each of NAMES, as
 # sextant::record::idl_text("<name>") returns it (the omgidl schemas of run.mcap).
 set(body "// Generated from idl/*.idl at build time (common/record/embed_idl.cmake). Do not edit.\n")
-string(APPEND body "#include <stdexcept>\n#include <string>\n\nnamespace sextant::record {\n\n")
+string(APPEND body "#include <string>\n\n#include \"sextant/base/error.h\"\n\nnamespace sextant::record {\n\n")
 string(APPEND body "const std::string& idl_text(const std::string& name) {\n")
 foreach(name IN LISTS NAMES)
   file(READ ${IDL_DIR}/${name}.idl text HEX)
@@ -10,7 +10,7 @@ foreach(name IN LISTS NAMES)
   string(APPEND body "  static const std::string ${name}(${name}_chars);\n")
   string(APPEND body "  if (name == \"${name}\") return ${name};\n")
 endforeach()
-string(APPEND body "  throw std::invalid_argument(\"no embedded IDL named \" + name);\n}\n\n")
+string(APPEND body "  demand_failed((\"an embedded IDL named \" + name).c_str(), __FILE__, __LINE__);\n}\n\n")
 string(APPEND body "}  // namespace sextant::record\n")
 file(WRITE ${OUTPUT}.tmp "${body}")
 file(COPY_FILE ${OUTPUT}.tmp ${OUTPUT} ONLY_IF_DIFFERENT)

@@ -66,7 +66,7 @@ void McapWriter::write_bytes(const std::string& bytes) {
 }
 
 ChannelId McapWriter::add_channel(const Channel& channel) {
-  if (closed_) throw std::logic_error(path_ + ": add_channel after close");
+  SEXTANT_DEMAND(!closed_);  // no channel after close
   std::string records;
   std::uint16_t schema_id = 0;
   if (!channel.schema.encoding.empty() || !channel.schema.data.empty()) {
@@ -109,7 +109,7 @@ ChannelId McapWriter::add_channel(const Channel& channel) {
 
 void McapWriter::metadata(const std::string& name,
                           const std::map<std::string, std::string>& entries) {
-  if (closed_) throw std::logic_error(path_ + ": metadata after close");
+  SEXTANT_DEMAND(!closed_);  // no metadata after close
   std::string content;
   mcap::put_string(content, name);
   mcap::put_map(content, entries);
@@ -121,10 +121,8 @@ void McapWriter::metadata(const std::string& name,
 
 void McapWriter::write(ChannelId channel, std::uint64_t log_time_ns,
                        std::uint64_t publish_time_ns, std::string_view data) {
-  if (closed_) throw std::logic_error(path_ + ": write after close");
-  if (channel >= channels_) {
-    throw std::invalid_argument(path_ + ": no channel " + std::to_string(channel));
-  }
+  SEXTANT_DEMAND(!closed_);             // no message after close
+  SEXTANT_DEMAND(channel < channels_);  // a channel add_channel gave
   const auto now = std::chrono::steady_clock::now();
   if (chunk_.empty()) {
     chunk_opened_ = now;

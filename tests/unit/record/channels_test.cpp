@@ -265,8 +265,8 @@ TEST(Unit, ChannelsRunChannelsAddTheRunsChannelsAndWriteOnThem) {
     channels.row(row);           // /formation, /agents, /errors, then /status of each agent
     channels.row(row, 123456);   // the publish time given (run)
     ASSERT_EQ(sink.messages.size(), 1u + 3u + 3u + 3u);
-    EXPECT_EQ(sink.messages[0].channel, channels.channel("/events"));
-    EXPECT_EQ(sink.messages[4].channel, channels.channel("/status"));
+    EXPECT_EQ(sink.messages[0].channel, channels.channel("/events").value());
+    EXPECT_EQ(sink.messages[4].channel, channels.channel("/status").value());
     EXPECT_EQ(sink.messages[1].publish, sink.messages[1].log);  // sim: the log time
     EXPECT_EQ(sink.messages[7].publish, 123456u);
     if (dds) {
@@ -274,8 +274,9 @@ TEST(Unit, ChannelsRunChannelsAddTheRunsChannelsAndWriteOnThem) {
       EXPECT_EQ(sink.messages.back().data.size(), 7u);
       EXPECT_EQ(sink.messages.back().log, 500000000u);
     } else {
-      EXPECT_THROW(channels.sensing(0.5, "x"), std::logic_error);
-      EXPECT_THROW(channels.channel("/dds/sensing"), std::invalid_argument);
+      EXPECT_FALSE(channels.channel("/dds/sensing"));
+      // A programming error, as every misuse of an API in Sextant (SEXTANT_DEMAND).
+      EXPECT_DEATH(channels.sensing(0.5, "x"), "internal error: run_.dds failed");
     }
   }
 }

@@ -179,7 +179,7 @@ TEST(Unit, McapWriterWithoutCompressionAndWithNothingWritten) {
     writer.write(a, 5, 5, "x");
     writer.close();
     writer.close();  // once
-    EXPECT_THROW(writer.write(a, 6, 6, "y"), std::logic_error);
+    EXPECT_DEATH(writer.write(a, 6, 6, "y"), "internal error: !closed_ failed");
   }
   bool uncompressed = false;
   const std::string again = slurp(path);
@@ -205,7 +205,7 @@ TEST(Unit, McapWriterRefusesAFileItCannotCreate) {
     EXPECT_NE(std::string(e.what()).find(blocker + "/run.mcap"), std::string::npos) << e.what();
   }
   McapWriter writer((test_dir() / "ok.mcap").string());
-  EXPECT_THROW(writer.write(3, 0, 0, "no such channel"), std::invalid_argument);
+  EXPECT_DEATH(writer.write(3, 0, 0, "no such channel"), "internal error: channel < channels_ failed");
 }
 
 TEST(Unit, McapCrc32IsZlibsCrc) {

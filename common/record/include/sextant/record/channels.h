@@ -37,6 +37,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -202,7 +203,7 @@ class RunChannels {
   void metadata(const std::string& name, const std::map<std::string, std::string>& entries);
 
   const RunInfo& run() const { return run_; }
-  ChannelId channel(const std::string& topic) const;  // the id a topic got; throws if none
+  std::optional<ChannelId> channel(const std::string& topic) const;  // the id a topic got
 
  private:
   void status_changes(const std::vector<AgentStatus>& changes, double t, std::uint64_t publish);
