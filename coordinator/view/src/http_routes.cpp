@@ -8,7 +8,7 @@
 
 #include "http_session.h"
 #include "sextant/base/error.h"
-#include "server_impl.h"
+#include "server_state.h"
 
 namespace sextant::view {
 

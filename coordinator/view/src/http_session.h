@@ -8,7 +8,7 @@
 #include <optional>
 #include <string>
 
-#include "server_impl.h"
+#include "server_state.h"
 
 namespace sextant::view {
 

@@ -6,7 +6,7 @@
 
 #include "http_session.h"
 #include "sextant/base/error.h"
-#include "server_impl.h"
+#include "server_state.h"
 #include "ws_session.h"
 
 namespace sextant::view {

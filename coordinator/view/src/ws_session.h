@@ -11,7 +11,7 @@
 #include <memory>
 #include <string>
 
-#include "server_impl.h"
+#include "server_state.h"
 #include "sextant/view/foxglove_protocol.h"
 
 namespace sextant::view {
