@@ -28,27 +28,18 @@ import sys
 import threading
 import time
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests",
+                                "integration"))
+from dds_runtime_test import run_processes  # noqa: E402
+
 
 def processes_of(domain):
-    """pid -> (name, agent or None) of the sextant-world / sextant-agent processes on `domain`."""
+    """pid -> (name, agent or None) of the sextant-world / sextant-agent processes on `domain`
+    (dds_runtime_test's scan of /proc, the one the tests use)."""
     found = {}
-    for entry in os.listdir("/proc"):
-        if not entry.isdigit():
-            continue
-        try:
-            with open(f"/proc/{entry}/cmdline", "rb") as f:
-                argv = [a.decode(errors="replace") for a in f.read().split(b"\0") if a]
-        except OSError:
-            continue
-        if not argv or "--domain" not in argv:
-            continue
-        name = os.path.basename(argv[0])
-        if name not in ("sextant-world", "sextant-agent"):
-            continue
-        if argv[argv.index("--domain") + 1] != str(domain):
-            continue
+    for pid, argv in run_processes(domain).items():
         agent = int(argv[argv.index("--agent") + 1]) if "--agent" in argv else None
-        found[int(entry)] = (name, agent)
+        found[pid] = (os.path.basename(argv[0]), agent)
     return found
 
 
