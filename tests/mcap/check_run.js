@@ -358,7 +358,7 @@ async function check(dir, options) {
     }
     const poses = agents[k].poses;
     const spheresOk = agentsEntity.spheres.length === n &&
-      agentsEntity.spheres.every((s, i) => JSON.stringify(s.pose.position) === JSON.stringify(poses[i].position));
+      agentsEntity.spheres.every((s, i) => JSON.stringify(s.pose) === JSON.stringify(poses[i]));
     const axesOk = agentsEntity.lines.length === (frameless ? n : 0) &&
       agentsEntity.lines.every((l, i) => JSON.stringify(l.pose) === JSON.stringify(poses[i]) && l.type === 2);
     const line = edgesEntity.lines[0];

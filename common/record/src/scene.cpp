@@ -184,12 +184,11 @@ void formation_message(const RunInfo& run, const Row& row, const PoseTexts& pose
   entity_start(out, time, "agents");
   for (int i = 0; i < n; ++i) {
     if (i) out += ',';
-    // A sphere needs no attitude: its position alone (the body axes below carry the attitude).
-    out += "{\"pose\":{\"position\":"sv;
-    out += poses.position(i);
-    out += ",\"orientation\":"sv;
-    out += kIdentityOrientation;
-    out += "},\"size\":{\"x\":"sv;
+    // The sphere at the agent's pose, attitude included (a sphere looks the same turned): the
+    // text of /agents' pose again, which the chunk's compression stores as one match.
+    out += "{\"pose\":"sv;
+    out += poses.pose(i);
+    out += ",\"size\":{\"x\":"sv;
     out += size;
     out += ",\"y\":"sv;
     out += size;
