@@ -51,15 +51,19 @@ void AgentLogic::leave() {
 }
 
 AgentCounters AgentLogic::counters() const {
+  AgentCounters counters;
+  counters.commands = commands_.load(std::memory_order_relaxed);
+  counters.last_step = last_step_.load(std::memory_order_relaxed);
   std::lock_guard<std::mutex> lock(mutex_);
-  return counters_;
+  counters.rejected = rejected_;
+  return counters;
 }
 
 void AgentLogic::on_rejected(const std::string& what) {
   std::uint64_t rejected = 0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    rejected = ++counters_.rejected;
+    rejected = ++rejected_;
   }
   // Logged at a bounded rate, counted, never fatal: a bad sample must not stop a formation.
   if (app::worth_logging(rejected)) {
@@ -168,46 +172,41 @@ void AgentLogic::on_spec_liveliness(const ParticipantId& participant, bool alive
 }
 
 void AgentLogic::on_sensing(const ReceivedSensing& sample, const ParticipantId& sender) {
+  // The per-sample path: no lock (the run's state is not written while sensing can arrive,
+  // agent_logic.h) and no allocation once the round and the answer have their shape (the
+  // decode and the law reuse round_, twist_ and the law's workspace; agent_allocations_test).
   const auto received = std::chrono::steady_clock::now();
-  std::uint64_t run = 0;
-  SensingRound round;
-  Twist twist;
-  {
-    std::unique_lock<std::mutex> lock(mutex_);
-    if (!controller_) return;
-    if (!world_ || sender != *world_) {
-      lock.unlock();
-      on_rejected("sensing sample from a participant that is not the world of run " +
-                  std::to_string(run_));
-      return;
-    }
-    try {
-      round = sample.decode(spec_, run_);
-    } catch (const InputError& e) {
-      lock.unlock();
-      on_rejected(e.what());
-      return;
-    }
-    if (options_.sensing_filter && !options_.sensing_filter(round)) return;
-    // The paper's laws are the core function `sim` calls, on the same doubles (world.h).
-    try {
-      twist = controller_->command(round);
-      require_twist_shape(twist, spec_);
-    } catch (const std::exception& e) {
-      // A broken law ends the program (exit 1) from its main thread, never from here.
-      failure_ = std::string("the controller failed at step ") + std::to_string(round.step) +
-                 ": " + e.what();
-      wake_.notify_all();
-      return;
-    }
-    counters_.last_step = round.step;
-    ++counters_.commands;
-    run = run_;
+  if (!controller_) return;
+  if (!world_ || sender != *world_) {
+    on_rejected("sensing sample from a participant that is not the world of run " +
+                std::to_string(run_));
+    return;
   }
+  try {
+    sample.decode(spec_, run_, round_);
+  } catch (const InputError& e) {
+    on_rejected(e.what());
+    return;
+  }
+  if (options_.sensing_filter && !options_.sensing_filter(round_)) return;
+  // The paper's laws are the core function `sim` calls, on the same doubles (world.h).
+  try {
+    controller_->command_into(round_, twist_);
+    require_twist_shape(twist_, spec_);
+  } catch (const std::exception& e) {
+    // A broken law ends the program (exit 1) from its main thread, never from here.
+    std::lock_guard<std::mutex> lock(mutex_);
+    failure_ = std::string("the controller failed at step ") + std::to_string(round_.step) +
+               ": " + e.what();
+    wake_.notify_all();
+    return;
+  }
+  last_step_.store(round_.step, std::memory_order_relaxed);
+  commands_.fetch_add(1, std::memory_order_relaxed);
   const double compute_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - received).count();
-  if (!transport_.write_command(run, round.step, round.stage, twist, compute_s)) {
-    spdlog::warn("agent {}: command for step {} not written", options_.agent, round.step);
+  if (!transport_.write_command(run_, round_.step, round_.stage, twist_, compute_s)) {
+    spdlog::warn("agent {}: command for step {} not written", options_.agent, round_.step);
   }
 }
 
@@ -217,10 +216,10 @@ std::uint64_t AgentLogic::publish_status(AgentState state, const std::string& me
   {
     std::lock_guard<std::mutex> lock(mutex_);
     status.run = run_;
-    status.last_step = counters_.last_step;
-    status.commands = counters_.commands;
-    status.rejected = counters_.rejected;
+    status.rejected = rejected_;
   }
+  status.last_step = last_step_.load(std::memory_order_relaxed);
+  status.commands = commands_.load(std::memory_order_relaxed);
   status.state = state;
   status.pid = pid_;
   status.message = message;
@@ -234,10 +233,10 @@ int AgentLogic::run(const std::atomic<bool>& stop) {
   bool cut_off = false;
   auto asserted = std::chrono::steady_clock::now();
   auto reported = asserted;
-  std::uint64_t reported_rejected = 0;  // counters_.rejected in the last status written
+  std::uint64_t reported_rejected = 0;  // rejected_ in the last status written
   auto rejected_since = [this](std::uint64_t seen) {
     std::lock_guard<std::mutex> lock(mutex_);
-    return counters_.rejected != seen;
+    return rejected_ != seen;
   };
   while (!stop) {
     const auto now = std::chrono::steady_clock::now();

@@ -88,12 +88,26 @@ class AgentLogic {
   std::condition_variable wake_;  // the main loop (run) waits on it with mutex_
   std::optional<SpecReceived> pending_spec_;  // received, not yet in use
   ParticipantId pending_world_{};             // who sent it
-  std::optional<ParticipantId> world_;        // the world of the run served: the only
-                                              // participant whose sensing and spec count
-  std::unique_ptr<Controller> controller_;    // in use by the sensing callback
-  AgentSpec spec_;                            // the spec it was made for
+
+  // The run served. Written by start_control (under mutex_) only while the control endpoints
+  // are closed, so while no sensing callback runs (AgentTransport::open_control); read by
+  // on_sensing without a lock: the per-sample path takes no lock, as a bare echo takes none.
+  std::optional<ParticipantId> world_;      // the world of the run served: the only
+                                            // participant whose sensing and spec count
+  std::unique_ptr<Controller> controller_;  // in use by the sensing callback
+  AgentSpec spec_;                          // the spec it was made for
   std::uint64_t run_ = 0;
-  AgentCounters counters_;
+
+  // The sensing callback's own (one sample at a time): the round decoded and the answer,
+  // reused from one sample to the next so that answering allocates nothing.
+  SensingRound round_;
+  Twist twist_;
+
+  // Counters: written by the sensing callback, read by the status (relaxed atomics).
+  std::atomic<std::uint64_t> commands_{0};
+  std::atomic<long> last_step_{-1};
+  std::uint64_t rejected_ = 0;  // under mutex_
+
   std::string failure_;     // the controller failed (under mutex_): run() exits 1
   WorldWatch world_watch_;  // under mutex_: whether the world is still there to serve
 };

@@ -53,8 +53,8 @@ msg::AgentState state_of(AgentState state) {
 class DdsSensing : public ReceivedSensing {
  public:
   explicit DdsSensing(const msg::Sensing& sample) : sample_(sample) {}
-  SensingRound decode(const AgentSpec& spec, std::uint64_t run) const override {
-    return dds::from_message(sample_, spec, run);
+  void decode(const AgentSpec& spec, std::uint64_t run, SensingRound& round) const override {
+    dds::from_message(sample_, spec, run, round);
   }
 
  private:

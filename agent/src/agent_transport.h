@@ -46,10 +46,11 @@ struct SpecReceived {
 /// A sensing sample as it arrived, not yet validated. Only the logic knows the spec and the
 /// run it serves, so it decodes the sample: `decode` validates it against them (agent, run,
 /// dimension, sizes, finite numbers, the spec's neighbours, the compass exactly under the
-/// global law) and throws InputError naming the field otherwise.
+/// global law) into `round`, reusing its storage (the round before: no allocation per sample),
+/// and throws InputError naming the field otherwise.
 class ReceivedSensing {
  public:
-  virtual SensingRound decode(const AgentSpec& spec, std::uint64_t run) const = 0;
+  virtual void decode(const AgentSpec& spec, std::uint64_t run, SensingRound& round) const = 0;
 
  protected:
   virtual ~ReceivedSensing() = default;

@@ -10,9 +10,14 @@ class PaperController : public Controller {
   Twist command(const SensingRound& round) override {
     return controller_.command(round.measurements, round.R_W_B);
   }
+  void command_into(const SensingRound& round, Twist& twist) override {
+    // The same doubles as command() (AgentController), with its intermediate values kept.
+    controller_.command(round.measurements, round.R_W_B, workspace_, twist);
+  }
 
  private:
   AgentController controller_;
+  LawWorkspace workspace_;
 };
 
 }  // namespace

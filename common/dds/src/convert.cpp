@@ -37,10 +37,6 @@ Eigen::VectorXd vector_of(const std::vector<double>& values) {
   return Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
 }
 
-Eigen::MatrixXd matrix_of(const std::vector<double>& values, int d) {
-  return Eigen::Map<const Eigen::MatrixXd>(values.data(), d, d);
-}
-
 [[noreturn]] void reject(const std::string& what) { throw InputError(what); }
 
 void expect_numbers(const std::vector<double>& values, size_t size, const std::string& field) {
@@ -178,7 +174,15 @@ void fill_message(msg::Sensing& m, int agent, std::uint64_t run, long step, int 
 }
 
 SensingRound from_message(const msg::Sensing& m, const AgentSpec& spec, std::uint64_t run) {
-  // Names of fields are built only for an error: a valid sample allocates no string.
+  SensingRound round;
+  from_message(m, spec, run, round);
+  return round;
+}
+
+void from_message(const msg::Sensing& m, const AgentSpec& spec, std::uint64_t run,
+                  SensingRound& round) {
+  // Names of fields are built only for an error, and `round` keeps its storage: a valid
+  // sample of the shape of the one before allocates nothing.
   const auto where = [&m] {
     return "sensing sample (agent " + std::to_string(m.agent()) + ", step " +
            std::to_string(m.step()) + ")";
@@ -195,39 +199,40 @@ SensingRound from_message(const msg::Sensing& m, const AgentSpec& spec, std::uin
     reject(where() + ": bad step, stage or time");
   }
   const int d = spec.dimension;
-  SensingRound round;
   round.step = static_cast<long>(m.step());
   round.stage = m.stage();
   round.t = m.t();
-  round.measurements.reserve(m.neighbours().size());
-  std::vector<bool> seen(spec.targets.size(), false);  // per target of the spec
-  for (const msg::NeighbourSensing& n : m.neighbours()) {
+  const auto& neighbours = m.neighbours();
+  round.measurements.resize(neighbours.size());  // kept elements keep their vectors
+  for (size_t k = 0; k < neighbours.size(); ++k) {
+    const msg::NeighbourSensing& n = neighbours[k];
     const auto field = [&] { return where() + ": neighbour " + std::to_string(n.neighbour()); };
-    size_t target = spec.targets.size();
-    for (size_t k = 0; k < spec.targets.size(); ++k) {
-      if (spec.targets[k].neighbour == n.neighbour()) target = k;
+    bool known = false;
+    for (const TargetBearing& target : spec.targets) known = known || target.neighbour == n.neighbour();
+    if (!known) reject(field() + " is not a neighbour in the formation spec");
+    // Each at most once (at most kMaxNeighbours of them: the quadratic scan allocates nothing).
+    for (size_t earlier = 0; earlier < k; ++earlier) {
+      if (neighbours[earlier].neighbour() == n.neighbour()) reject(field() + " appears twice");
     }
-    if (target == spec.targets.size()) reject(field() + " is not a neighbour in the formation spec");
-    if (seen[target]) reject(field() + " appears twice");
-    seen[target] = true;
     expect_numbers_lazy(n.g_B(), static_cast<size_t>(d), [&] { return field() + " g_B"; });
     expect_numbers_lazy(n.R_B_Bj(), static_cast<size_t>(d * d),
                         [&] { return field() + " R_B_Bj"; });
-    NeighbourMeasurement nm;
+    NeighbourMeasurement& nm = round.measurements[k];
     nm.neighbour = n.neighbour();
-    nm.g_B = vector_of(n.g_B());
+    // Assigned from a map: storage of the same size is reused.
+    nm.g_B = Eigen::Map<const Eigen::VectorXd>(n.g_B().data(), d);
     if (nm.g_B.norm() == 0.0) reject(field() + " g_B is the zero vector");
-    nm.R_B_Bj = matrix_of(n.R_B_Bj(), d);
-    round.measurements.push_back(std::move(nm));
+    nm.R_B_Bj = Eigen::Map<const Eigen::MatrixXd>(n.R_B_Bj().data(), d, d);
   }
   if (spec.law == Law::kGlobal) {
     expect_numbers_lazy(m.compass_R_W_B(), static_cast<size_t>(d * d),
                         [&] { return where() + " compass_R_W_B"; });
-    round.R_W_B = matrix_of(m.compass_R_W_B(), d);
+    round.R_W_B = Eigen::Map<const Eigen::MatrixXd>(m.compass_R_W_B().data(), d, d);
   } else if (!m.compass_R_W_B().empty()) {
     reject(where() + ": carries a compass, but the frameless law must not see the world frame");
+  } else {
+    round.R_W_B.resize(0, 0);
   }
-  return round;
 }
 
 msg::Command to_message(int agent, std::uint64_t run, long step, int stage, const Twist& twist,
@@ -249,6 +254,12 @@ void fill_message(msg::Command& m, int agent, std::uint64_t run, long step, int 
 }
 
 Twist twist_from_message(const msg::Command& m, int dimension) {
+  Twist twist;
+  twist_from_message(m, dimension, twist);
+  return twist;
+}
+
+void twist_from_message(const msg::Command& m, int dimension, Twist& twist) {
   const auto where = [&m] {
     return "command sample (agent " + std::to_string(m.agent()) + ", step " +
            std::to_string(m.step()) + ")";
@@ -260,10 +271,9 @@ Twist twist_from_message(const msg::Command& m, int dimension) {
            std::to_string(rotation_coordinates(dimension)));
   }
   if (!all_finite(m.w_B())) reject(where() + " w_B holds a non-finite number");
-  Twist twist;
-  twist.v = vector_of(m.v_B());
-  twist.w = vector_of(m.w_B());
-  return twist;
+  // Assigned from maps: storage of the same size is reused.
+  twist.v = Eigen::Map<const Eigen::VectorXd>(m.v_B().data(), static_cast<Eigen::Index>(m.v_B().size()));
+  twist.w = Eigen::Map<const Eigen::VectorXd>(m.w_B().data(), static_cast<Eigen::Index>(w_size));
 }
 
 msg::Telemetry to_telemetry(const WorldState& state, std::uint64_t run, long step, long steps,

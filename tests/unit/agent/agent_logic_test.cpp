@@ -107,8 +107,8 @@ class MemoryTransport : public AgentTransport {
 class Sample : public ReceivedSensing {
  public:
   explicit Sample(msg::Sensing sample) : sample_(std::move(sample)) {}
-  SensingRound decode(const AgentSpec& spec, std::uint64_t run) const override {
-    return dds::from_message(sample_, spec, run);
+  void decode(const AgentSpec& spec, std::uint64_t run, SensingRound& round) const override {
+    dds::from_message(sample_, spec, run, round);
   }
   msg::Sensing sample_;
 };

@@ -22,6 +22,10 @@ class Controller {
   /// thread, one round at a time; must not block. An exception is a failure of the agent
   /// program (it exits 1).
   virtual Twist command(const SensingRound& round) = 0;
+  /// command() written into `twist`, which holds this controller's answer to the round before
+  /// (its storage may be reused): what the agent library calls. The default calls command();
+  /// the paper's laws override it so that answering a round allocates nothing.
+  virtual void command_into(const SensingRound& round, Twist& twist) { twist = command(round); }
 };
 
 /// Makes agent i's controller once its spec is known (the spec of a new run makes a new one).

@@ -47,6 +47,10 @@ void fill_message(msg::Sensing& out, int agent, std::uint64_t run, long step, in
 /// Validates against the agent's spec: agent id, run, dimension, sizes, finite values, every
 /// neighbour one of the spec's (each once), a compass exactly when the law needs one.
 SensingRound from_message(const msg::Sensing& message, const AgentSpec& spec, std::uint64_t run);
+/// The same, into `round`, reusing its storage (the agent's per-sample path): no allocation once
+/// `round` has held a sample of this shape. On InputError `round` holds a partial decode.
+void from_message(const msg::Sensing& message, const AgentSpec& spec, std::uint64_t run,
+                  SensingRound& round);
 
 msg::Command to_message(int agent, std::uint64_t run, long step, int stage, const Twist& twist,
                         double compute_time_s);
@@ -55,6 +59,9 @@ void fill_message(msg::Command& out, int agent, std::uint64_t run, long step, in
                   const Twist& twist, double compute_time_s);
 /// Validates sizes (v: d; w: 0 or the rotation generator size) and finiteness.
 Twist twist_from_message(const msg::Command& message, int dimension);
+/// The same, into `twist`, reusing its storage (the world's per-command path): no allocation
+/// once `twist` has held a command of this shape. On InputError `twist` is unchanged.
+void twist_from_message(const msg::Command& message, int dimension, Twist& twist);
 
 /// True poses of every agent for observers.
 msg::Telemetry to_telemetry(const WorldState& state, std::uint64_t run, long step, long steps,
