@@ -45,12 +45,19 @@ AgentState state_of(msg::AgentState state) {
 const eprosima::fastrtps::Duration_t kGoodbyeAckTimeout{1, 0};
 
 /// A sample as Fast DDS serialises it for the wire: CDR behind the encapsulation header.
+/// Serialised straight into the string handed to the recorder (one allocation per recorded
+/// sample, not a payload buffer and a copy).
 template <class PubSubType, class Sample>
 std::string serialized(PubSubType& type, Sample& sample) {
-  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&sample)());
-  std::fill(payload.data, payload.data + payload.max_size, 0);  // alignment padding: zeros
+  std::string cdr(type.getSerializedSizeProvider(&sample)(), '\0');  // alignment padding: zeros
+  struct Borrowed : eprosima::fastrtps::rtps::SerializedPayload_t {
+    ~Borrowed() { data = nullptr; }  // the string's buffer: not the payload's to free
+  } payload;
+  payload.data = reinterpret_cast<eprosima::fastrtps::rtps::octet*>(cdr.data());
+  payload.max_size = static_cast<uint32_t>(cdr.size());
   if (!type.serialize(&sample, &payload)) return {};
-  return std::string(reinterpret_cast<const char*>(payload.data), payload.length);
+  cdr.resize(payload.length);
+  return cdr;
 }
 
 dds::ParticipantOptions world_participant(dds::ParticipantOptions options) {
@@ -132,12 +139,16 @@ DdsWorldTransport::DdsWorldTransport(const Scenario& scenario,
         dds::reader_qos(dds::TopicKind::kCommand, mode),
         [&events, &e, dimension](const msg::Command& c,
                                  const eprosima::fastdds::dds::SampleInfo& info) {
-          CommandSample command;
+          // One sample per receive thread, reused: the twist is decoded into the storage of the
+          // command the world last replaced (LatestCommands::offer swaps), so a command
+          // allocates nothing (world_allocations_test).
+          thread_local CommandSample command;
+          command.cdr.clear();
           if (SampleTap* tap = e.tap.load(); tap && tap->wants(static_cast<long>(c.step()))) {
             command.cdr = serialized(e.command_type, const_cast<msg::Command&>(c));
           }
           try {
-            command.twist = dds::twist_from_message(c, dimension);
+            dds::twist_from_message(c, dimension, command.twist);
           } catch (const InputError& error) {
             events.on_rejected(error.what());
             return;

@@ -24,8 +24,10 @@ class LatestCommands {
   explicit LatestCommands(int agents) : held_(static_cast<size_t>(agents)) {}
 
   /// Keeps `twist` as agent i's newest command if it answers a later round than the one held;
-  /// false (and nothing kept) for an older or a repeated answer.
-  bool offer(int agent, long step, int stage, Twist twist, Clock::time_point received);
+  /// false (and nothing kept) for an older or a repeated answer. The twists are swapped: `twist`
+  /// is left with the storage of the command it replaced, which the transport decodes the next
+  /// command into (no allocation per command).
+  bool offer(int agent, long step, int stage, Twist&& twist, Clock::time_point received);
   /// Whether agent i answered round (step, stage): the one test of "answered" in the world.
   bool answered(int agent, long step, int stage) const {
     const HeldCommand& h = held_[agent];
