@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <condition_variable>
 #include <deque>
 #include <mutex>
@@ -71,9 +72,12 @@ class FakeTransport : public WorldTransport {
                        const std::vector<NeighbourMeasurement>& measurements,
                        const Eigen::MatrixXd& compass) override {
     prepared_[agent] = SensingRound{step, stage, t, measurements, compass};
+    round_begins_ = true;  // a round's samples are all prepared before the first is written
   }
   bool send_sensing(int agent) override {
     ++sent_[agent];
+    if (round_begins_) first_.push_back(agent);  // not a resend: the round's first write
+    round_begins_ = false;
     if (agents_.answer_at_once) {
       answer({Item::kSensing, agent, prepared_[agent]});
       return true;
@@ -85,6 +89,8 @@ class FakeTransport : public WorldTransport {
   }
   /// Sensing samples written to each agent (the world's thread only).
   const std::vector<long>& sent() const { return sent_; }
+  /// The agent written first in each round, in the order of the rounds.
+  const std::vector<int>& first_written() const { return first_; }
   void publish_telemetry(const WorldState&, long, long, double, double, double,
                          bool finished) override {
     finished_ = finished_ || finished;
@@ -180,6 +186,8 @@ class FakeTransport : public WorldTransport {
   std::vector<AgentController> controllers_;
   std::vector<SensingRound> prepared_;  // the world's thread only
   std::vector<long> sent_;              // the world's thread only
+  std::vector<int> first_;              // the world's thread only
+  bool round_begins_ = false;           // the world's thread only
   std::vector<long> received_;          // whoever answers: the worker, or the world's thread
   std::uint64_t run_ = 0;
   std::mutex mutex_;
@@ -202,6 +210,7 @@ struct WorldRun {
   std::vector<nlohmann::json> events;
   bool telemetry_finished = false;
   std::vector<long> sensing_sent;  // per agent, as the transport saw the world write them
+  std::vector<int> first_written;  // per round, the agent whose sample the world wrote first
 };
 
 WorldRun run_world(const Scenario& scenario, const testing::fs::path& out, FakeAgents agents,
@@ -221,6 +230,7 @@ WorldRun run_world(const Scenario& scenario, const testing::fs::path& out, FakeA
     result.exit_code = node.run(stop);
     result.telemetry_finished = transport->finished_;
     result.sensing_sent = transport->sent();
+    result.first_written = transport->first_written();
   }
   result.summary = read_json(out / "summary.json");
   std::istringstream lines(slurp(out / "events.jsonl"));
@@ -271,6 +281,39 @@ TEST(WorldNode, LockstepEqualsSimByteForByteWithNoise) {
   EXPECT_EQ(run.summary["deadlines_missed"], 0);
   EXPECT_EQ(count(run.events, "all_matched"), 1);
   EXPECT_TRUE(run.telemetry_finished);
+}
+
+/// Every agent is written first in about as many rounds as any other (the writes of a round
+/// start at a rotating agent, docs/runtime.md "The realtime clock"): written in agent order,
+/// agent 0 would always be first and the highest agent always last.
+void expect_rotating_writes(const WorldRun& run, int agents) {
+  std::vector<int> firsts(static_cast<size_t>(agents), 0);
+  for (int i : run.first_written) ++firsts[static_cast<size_t>(i)];
+  const auto [least, most] = std::minmax_element(firsts.begin(), firsts.end());
+  EXPECT_GE(run.first_written.size(), static_cast<size_t>(4 * agents));
+  EXPECT_GT(*least, 0) << "an agent is never written first";
+  EXPECT_LE(*most - *least, 1) << "some agents are written first more often than others";
+}
+
+TEST(WorldNode, TheSensingWritesOfARoundStartAtARotatingAgent) {
+  const auto dir = test_dir();
+  // Lockstep: the order changes nothing that is simulated (equal to sim byte for byte).
+  const Scenario s = fig12(0.6);
+  const WorldRun run = run_world(s, dir / "world", {});
+  run_sim(s, dir / "sim");
+  EXPECT_EQ(run.exit_code, 0);
+  expect_equal_outputs(dir / "world", dir / "sim");
+  ASSERT_EQ(run.summary["agents"].get<int>(), 8);
+  expect_rotating_writes(run, 8);
+  // Realtime, where the agents written last in a busy tick are the ones late.
+  Scenario r = fig12(0.5);
+  r.runtime.mode = Mode::kRealtime;
+  r.runtime.rate_hz = 1.0 / r.dt;
+  FakeAgents agents;
+  agents.answer_at_once = true;
+  const WorldRun realtime = run_world(r, dir / "realtime", agents);
+  EXPECT_EQ(realtime.exit_code, 0);
+  expect_rotating_writes(realtime, 8);
 }
 
 TEST(WorldNode, LockstepWithEveryFaultKindEqualsSim) {
