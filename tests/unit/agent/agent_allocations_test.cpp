@@ -50,25 +50,25 @@ MutexLock g_real_lock = nullptr;
 // (operator new, and Eigen's dynamic matrices, which call malloc directly). glibc's own
 // allocator does the work. Under ASan the sanitizer keeps its malloc (the tests skip there).
 extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* p, std::size_t size);
-void __libc_free(void* p);
-void* malloc(std::size_t size) {
+void* __libc_malloc(std::size_t size) noexcept;
+void* __libc_calloc(std::size_t count, std::size_t size) noexcept;
+void* __libc_realloc(void* p, std::size_t size) noexcept;
+void __libc_free(void* p) noexcept;
+void* malloc(std::size_t size) noexcept {
   if (t_counting) ++t_allocations;
   return __libc_malloc(size);
 }
-void* calloc(std::size_t count, std::size_t size) {
+void* calloc(std::size_t count, std::size_t size) noexcept {
   if (t_counting) ++t_allocations;
   return __libc_calloc(count, size);
 }
-void* realloc(void* p, std::size_t size) {
+void* realloc(void* p, std::size_t size) noexcept {
   if (t_counting) ++t_allocations;
   return __libc_realloc(p, size);
 }
-void free(void* p) { __libc_free(p); }
+void free(void* p) noexcept { __libc_free(p); }
 }
-extern "C" int pthread_mutex_lock(pthread_mutex_t* mutex) {
+extern "C" int pthread_mutex_lock(pthread_mutex_t* mutex) noexcept {
   if (g_real_lock == nullptr) {
     g_real_lock = reinterpret_cast<MutexLock>(::dlsym(RTLD_NEXT, "pthread_mutex_lock"));
   }
