@@ -18,58 +18,12 @@
 #include "sextant/world/roster.h"
 #include "sextant/world/run_statistics.h"
 
-#if defined(__SANITIZE_ADDRESS__)
-#define SEXTANT_COUNTS_ALLOCATIONS 0
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define SEXTANT_COUNTS_ALLOCATIONS 0
-#endif
-#endif
-#ifndef SEXTANT_COUNTS_ALLOCATIONS
-#define SEXTANT_COUNTS_ALLOCATIONS 1
-#endif
-
-namespace {
-thread_local bool t_counting = false;
-thread_local long t_allocations = 0;
-}  // namespace
-
-#if SEXTANT_COUNTS_ALLOCATIONS
-// malloc and its kin of this program, counted: every heap allocation goes through them
-// (operator new, and Eigen's dynamic matrices, which call malloc directly). glibc's own
-// allocator does the work. Under ASan the sanitizer keeps its malloc (the tests skip there).
-extern "C" {
-void* __libc_malloc(std::size_t size) noexcept;
-void* __libc_calloc(std::size_t count, std::size_t size) noexcept;
-void* __libc_realloc(void* p, std::size_t size) noexcept;
-void __libc_free(void* p) noexcept;
-void* malloc(std::size_t size) noexcept {
-  if (t_counting) ++t_allocations;
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t count, std::size_t size) noexcept {
-  if (t_counting) ++t_allocations;
-  return __libc_calloc(count, size);
-}
-void* realloc(void* p, std::size_t size) noexcept {
-  if (t_counting) ++t_allocations;
-  return __libc_realloc(p, size);
-}
-void free(void* p) noexcept { __libc_free(p); }
-}
-#endif
+#include "support/counting_malloc.h"
 
 namespace sextant::world {
 namespace {
 
-template <class F>
-long allocations_of(F&& f) {
-  t_allocations = 0;
-  t_counting = true;
-  f();
-  t_counting = false;
-  return t_allocations;
-}
+using sextant::testing::allocations_of;
 
 constexpr int kAgents = 64;
 
