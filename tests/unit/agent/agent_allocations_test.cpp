@@ -178,7 +178,7 @@ PerSample measure(Law law, int samples) {
 }
 
 TEST(AgentAllocations, ASensingSampleAllocatesNothingInSteadyStateFramelessLaw) {
-  if (!SEXTANT_COUNTS_ALLOCATIONS) GTEST_SKIP() << "ASan keeps its own malloc";
+  if (!SEXTANT_COUNTS_ALLOCATIONS) GTEST_SKIP() << "not counted under AddressSanitizer (it keeps its own malloc)";
   const int samples = 1000;
   const PerSample p = measure(Law::kFrameless, samples);
   std::printf("allocations per sensing sample, law (19), 6 neighbours: agent %.2f (before %.2f),"
@@ -192,7 +192,7 @@ TEST(AgentAllocations, ASensingSampleAllocatesNothingInSteadyStateFramelessLaw) 
 }
 
 TEST(AgentAllocations, ASensingSampleAllocatesNothingInSteadyStateGlobalLaw) {
-  if (!SEXTANT_COUNTS_ALLOCATIONS) GTEST_SKIP() << "ASan keeps its own malloc";
+  if (!SEXTANT_COUNTS_ALLOCATIONS) GTEST_SKIP() << "not counted under AddressSanitizer (it keeps its own malloc)";
   const int samples = 1000;
   const PerSample p = measure(Law::kGlobal, samples);
   std::printf("allocations per sensing sample, law (8), 6 neighbours: agent %.2f (before %.2f)\n",
@@ -204,7 +204,7 @@ TEST(AgentAllocations, ASensingSampleAllocatesNothingInSteadyStateGlobalLaw) {
 
 TEST(AgentAllocations, TheLockCounterSeesAStdMutex) {
   // The lock count above can fail: a std::mutex locked by this program is counted.
-  if (!SEXTANT_COUNTS_ALLOCATIONS) GTEST_SKIP() << "ASan keeps its own malloc";
+  if (!SEXTANT_COUNTS_ALLOCATIONS) GTEST_SKIP() << "not counted under AddressSanitizer (it keeps its own malloc)";
   std::mutex mutex;
   const Counts counts = counts_of([&] {
     for (int k = 0; k < 10; ++k) std::lock_guard<std::mutex> lock(mutex);

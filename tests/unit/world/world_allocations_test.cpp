@@ -35,7 +35,7 @@ msg::Command command_of(int agent, long step) {
 }
 
 TEST(WorldAllocations, ACommandAllocatesNothingInSteadyState) {
-  if (!SEXTANT_COUNTS_ALLOCATIONS) GTEST_SKIP() << "ASan keeps its own malloc";
+  if (!SEXTANT_COUNTS_ALLOCATIONS) GTEST_SKIP() << "not counted under AddressSanitizer (it keeps its own malloc)";
   std::vector<msg::Command> commands;
   for (int i = 0; i < kAgents; ++i) commands.push_back(command_of(i, 0));
   LatestCommands latest(kAgents);
