@@ -115,13 +115,16 @@ struct PerSample {
   long written = 0;
 };
 
+/// The compass attitude R_W_B a sample carries: one for the global law (8), none for law (19).
+Eigen::MatrixXd compass_of(Law law) {
+  if (law != Law::kGlobal) return Eigen::MatrixXd();
+  return Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY()).toRotationMatrix();
+}
+
 PerSample measure(Law law, int samples) {
   const std::uint64_t run = 5;
   const AgentSpec spec = six_neighbour_spec(law);
-  const Eigen::MatrixXd compass =
-      law == Law::kGlobal ? Eigen::MatrixXd(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY())
-                                                .toRotationMatrix())
-                          : Eigen::MatrixXd();
+  const Eigen::MatrixXd compass = compass_of(law);
   msg::Sensing message;
   dds::fill_message(message, 0, run, 0, 0, 0.0, 3, measurements_of(spec), compass);
 
@@ -217,10 +220,7 @@ TEST(AgentAllocations, TheAnswerIsTheLawsAnswer) {
   const std::uint64_t run = 5;
   for (Law law : {Law::kFrameless, Law::kGlobal}) {
     const AgentSpec spec = six_neighbour_spec(law);
-    const Eigen::MatrixXd compass =
-        law == Law::kGlobal ? Eigen::MatrixXd(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY())
-                                                  .toRotationMatrix())
-                            : Eigen::MatrixXd();
+    const Eigen::MatrixXd compass = compass_of(law);
     msg::Sensing message;
     dds::fill_message(message, 0, run, 1, 0, 0.01, 3, measurements_of(spec), compass);
     CountingTransport transport;
