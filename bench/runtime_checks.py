@@ -139,11 +139,15 @@ def soak(args):
             "growth_after_warmup_mb": round((later[-1][1] - later[0][1]) / 1024, 3),
             "largest_rise_after_warmup_mb": round(
                 (max(r for _, r in later) - later[0][1]) / 1024, 3),
+            # A step (a buffer grown once) or a slope (a leak): the growth over the second
+            # half of the measured span alone.
+            "growth_second_half_mb": round(
+                (later[-1][1] - later[len(later) // 2][1]) / 1024, 3),
             "samples": len(series),
         })
     s = summary_of(out)
-    agents = [p for p in per_process if p["process"] != "world"]
-    world = [p for p in per_process if p["process"] == "world"]
+    agents = [p for p in per_process if p["process"].startswith("agent ")]
+    world = [p for p in per_process if p["process"] == "sextant-world"]
     report = {
         "check": "soak", "mode": args.mode, "agents": args.agents, "exit": process.returncode,
         "steps": s["steps"], "wall_s": round(wall, 1), "step_wall_us": s.get("step_wall_us"),
@@ -154,7 +158,9 @@ def soak(args):
             "mean": round(sum(p["growth_after_warmup_mb"] for p in agents) / len(agents), 3)
             if agents else None,
             "largest_rise": max((p["largest_rise_after_warmup_mb"] for p in agents),
-                                default=None)},
+                                default=None),
+            "second_half_max": max((p["growth_second_half_mb"] for p in agents),
+                                   default=None)},
         "agents_rss_last_mb": {"max": max((p["rss_last_mb"] for p in agents), default=None)},
         "outputs_mb": round(sum(os.path.getsize(os.path.join(out, f)) for f in os.listdir(out)
                                 if os.path.isfile(os.path.join(out, f))) / 2**20, 2),
