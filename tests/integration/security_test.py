@@ -280,17 +280,23 @@ def case_permissions(args):
           f"the participant of another CA wrote no specs or sensing: {foreign_report}")
     # Agent 1's identity is valid: the world and every agent authenticated it (and matched
     # nothing of it: every endpoint it asked for was refused). The other CA's failed with all:
-    # of each pair, the side that answers the handshake request (the larger GUID, PKIDH.cpp
-    # validate_remote_identity) finds the other's certificate invalid and counts it; the other
-    # waits for an answer that never comes.
+    # of each pair, the side that answers the handshake request (the larger participant key,
+    # PKIDH.cpp validate_remote_identity; security.h handshake_prefix) finds the other's
+    # certificate invalid and counts it; the other waits for an answer that never comes.
+    # The other CA's participant fails with agent 1's identity (the other intruder) as well:
+    # N + 2 pairs, each counted once, by the side that answers.
     counts = run_join_counts(run_out, run_output, agents)
     theirs = join_counts(foreign_output).get("sextant-test-intruder")
-    print(f"refused / failed authentication / authenticated: {counts}; another CA's: {theirs}")
+    posing = join_counts(output).get("sextant-test-intruder")
+    print(f"refused / failed authentication / authenticated: {counts}; another CA's: {theirs}; "
+          f"agent 1's identity: {posing}")
     check(theirs is not None and theirs[0] == 0 and theirs[2] == 0,
           f"the participant of another CA authenticated someone: {theirs}")
-    failed = theirs[1] + sum(c[1] for c in counts.values())
-    check(failed == agents + 1, f"failed authentications between the other CA's participant and "
-                                f"the run's {agents + 1}: {failed} ({counts}, theirs {theirs})")
+    check(posing is not None, f"agent 1's identity logged no count:\n{output}")
+    failed = theirs[1] + posing[1] + sum(c[1] for c in counts.values())
+    check(failed == agents + 2, f"failed authentications between the other CA's participant and "
+                                f"the run's {agents + 1} and agent 1's identity: {failed} "
+                                f"({counts}, theirs {theirs}, agent 1's identity {posing})")
     check(all(c[0] == 0 for c in counts.values()), f"refused without credentials: {counts}")
     check(counts["sextant-world"][2] == agents + 1, f"world: {counts['sextant-world']}")
     for i in range(agents):

@@ -9,6 +9,7 @@
 #include <openssl/x509.h>
 #include <openssl/x509_vfy.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -142,6 +143,52 @@ void check_credentials(const std::string& dir, const std::string& identity) {
     throw InputError("security: " + permissions + ": grants nothing to the identity " + identity +
                      " (no subject_name " + subject + ")");
   }
+}
+
+namespace {
+
+std::string prefix_of_name(const X509_NAME* name, const std::string& what) {
+  unsigned char md[EVP_MAX_MD_SIZE];
+  unsigned int length = 0;
+  if (X509_NAME_digest(name, EVP_sha256(), md, &length) != 1 || length < 6) {
+    throw InputError("security: cannot hash the subject of " + what);
+  }
+  // PKIDH.cpp adjust_participant_key, bytes 0-5 of the GUID prefix.
+  std::string prefix(6, '\0');
+  prefix[0] = static_cast<char>(0x80 | (md[0] >> 1));
+  for (int i = 1; i < 6; ++i) {
+    prefix[i] = static_cast<char>(((md[i - 1] << 7) & 0xff) | (md[i] >> 1));
+  }
+  return prefix;
+}
+
+}  // namespace
+
+std::string handshake_prefix(const std::string& subject) {
+  using Name = std::unique_ptr<X509_NAME, Deleter<X509_NAME, X509_NAME_free>>;
+  Name name(X509_NAME_new());
+  // "/A=v/B=w" as openssl -subj reads it (UTF-8 strings, its default string mask).
+  std::size_t at = 0;
+  while (name && at < subject.size()) {
+    if (subject[at] != '/') throw InputError("security: subject " + subject + ": no '/' at " + std::to_string(at));
+    const std::size_t end = std::min(subject.find('/', at + 1), subject.size());
+    const std::string field = subject.substr(at + 1, end - at - 1);
+    const std::size_t equals = field.find('=');
+    if (equals == std::string::npos ||
+        X509_NAME_add_entry_by_txt(name.get(), field.substr(0, equals).c_str(), MBSTRING_UTF8,
+                                   reinterpret_cast<const unsigned char*>(field.c_str()) + equals + 1,
+                                   -1, -1, 0) != 1) {
+      throw InputError("security: subject " + subject + ": cannot read '" + field + "'");
+    }
+    at = end;
+  }
+  if (!name) throw InputError("security: out of memory for the subject " + subject);
+  return prefix_of_name(name.get(), subject);
+}
+
+std::string handshake_prefix_of_certificate(const std::string& path) {
+  const Cert cert = read_certificate(path);
+  return prefix_of_name(X509_get_subject_name(cert.get()), path);
 }
 
 }  // namespace sextant::dds::security

@@ -149,8 +149,23 @@ std::string absolute(const std::string& path) { return fs::absolute(path).lexica
 
 }  // namespace
 
-std::string subject_of(const std::string& identity) { return "/O=Sextant/CN=" + identity; }
+namespace {
+
+/// The world's certificate carries one more attribute than any other identity's, chosen once
+/// (the first k that does it) so that the participant key PKI-DH derives from its subject is
+/// greater than that of `agent-0` .. `agent-29999` and the monitor: see handshake_prefix in
+/// security.h and docs/security.md, "Handshakes at scale". Pinned by
+/// CredentialSet.TheWorldAnswersEveryAgentsHandshake.
+constexpr const char* kWorldUnit = "handshake replier 222795";
+
+}  // namespace
+
+std::string subject_of(const std::string& identity) {
+  if (identity == kWorldIdentity) return "/O=Sextant/OU=" + std::string(kWorldUnit) + "/CN=world";
+  return "/O=Sextant/CN=" + identity;
+}
 std::string rfc2253_subject_of(const std::string& identity) {
+  if (identity == kWorldIdentity) return "CN=world,OU=" + std::string(kWorldUnit) + ",O=Sextant";
   return "CN=" + identity + ",O=Sextant";
 }
 

@@ -185,6 +185,39 @@ TEST_F(CredentialSet, PrivateKeysAreTheUsersOnlyAndEveryRoleCanJoin) {
   EXPECT_TRUE(fs::exists(files.identity_cert("agent-0")));
 }
 
+// Fast DDS 2.9.1 keeps the final handshake message of every participant it requested the
+// handshake of, in a history of at most 100 (docs/security.md, "Handshakes at scale"): the
+// world, which authenticates with every agent, must be the side that answers, so its key is
+// the greatest. The key of a made certificate is the key of its subject as subject_of says it,
+// and the world's exceeds every agent's up to 29999 and the monitor's.
+TEST_F(CredentialSet, TheWorldAnswersEveryAgentsHandshake) {
+  const CredentialFiles files(dir_);
+  for (const char* identity : {"world", "monitor", "agent-0", "agent-1"}) {
+    EXPECT_EQ(handshake_prefix_of_certificate(files.identity_cert(identity)),
+              handshake_prefix(subject_of(identity)))
+        << identity;
+  }
+  const std::string world = handshake_prefix_of_certificate(files.identity_cert("world"));
+  ASSERT_EQ(world.size(), 6u);
+  EXPECT_GT(world, handshake_prefix_of_certificate(files.identity_cert("monitor")));
+  int answered = 0;
+  for (int i = 0; i < 30000; ++i) {
+    const std::string agent = handshake_prefix(subject_of(agent_identity(i)));
+    if (world > agent) ++answered;
+    else ADD_FAILURE() << agent_identity(i) << " would request the world's handshake";
+  }
+  EXPECT_EQ(answered, 30000);
+  // Without the world's attribute it would request the handshake of 204 of 256 agents.
+  int requested = 0;
+  for (int i = 0; i < 256; ++i) {
+    requested += handshake_prefix("/O=Sextant/CN=world") <
+                 handshake_prefix(subject_of(agent_identity(i)));
+  }
+  EXPECT_EQ(requested, 204);
+  EXPECT_THROW(handshake_prefix("O=Sextant"), InputError);
+  EXPECT_THROW(handshake_prefix("/O"), InputError);
+}
+
 void expect_refused(const std::string& dir, const std::string& identity,
                     const std::string& file, const std::string& reason) {
   try {

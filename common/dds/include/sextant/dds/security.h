@@ -18,9 +18,24 @@ inline const char* kWorldIdentity = "world";
 inline const char* kMonitorIdentity = "monitor";
 inline std::string agent_identity(int agent) { return "agent-" + std::to_string(agent); }
 /// The subject of an identity's certificate, as openssl -subj takes it, and as RFC 2253 (the
-/// permissions' subject_name).
+/// permissions' subject_name): `/O=Sextant/CN=<identity>`, and for the world one more
+/// attribute (OU) that makes it answer every agent's handshake (handshake_prefix).
 std::string subject_of(const std::string& identity);
 std::string rfc2253_subject_of(const std::string& identity);
+
+/// The first 6 bytes of the participant key Fast DDS 2.9.1's PKI-DH gives a participant of
+/// this certificate subject (an openssl -subj string; PKIDH.cpp adjust_participant_key: the
+/// SHA-256 of the subject's DER, shifted right by one bit under a leading 1). Of two
+/// participants the one with the smaller key sends the handshake request and, once
+/// authenticated, keeps its final message in a history of at most 100 (SecurityManager.cpp,
+/// create_participant_stateless_message_pool) until the other leaves; with more than 100 the
+/// next handshake cannot get a message and the library asserts. The world's key is the
+/// greatest of a run's, so it only answers, and keeps nothing per authenticated agent
+/// (docs/security.md, "Handshakes at scale"). Throws InputError for a subject libcrypto
+/// cannot parse.
+std::string handshake_prefix(const std::string& subject);
+/// The same for the subject of the PEM certificate at `path`.
+std::string handshake_prefix_of_certificate(const std::string& path);
 
 /// What one identity may do: the topics it may write and read (exact names).
 struct Grant {
