@@ -31,6 +31,7 @@ McapWriter::McapWriter(const std::string& path, McapWriterOptions options)
     zstd_ = ZSTD_createCCtx();
     if (!zstd_) throw std::runtime_error(path + ": cannot make a zstd context");
   }
+  chunk_index_file_ = std::tmpfile();
   std::string start(mcap::kMagic, mcap::kMagicSize);
   std::string header;
   mcap::put_string(header, options_.profile);
@@ -47,6 +48,7 @@ McapWriter::~McapWriter() {
   }
   if (zstd_) ZSTD_freeCCtx(static_cast<ZSTD_CCtx*>(zstd_));
   if (fd_ >= 0) ::close(fd_);
+  if (chunk_index_file_) std::fclose(chunk_index_file_);
 }
 
 void McapWriter::write_bytes(const std::string& bytes) {
@@ -204,7 +206,33 @@ void McapWriter::flush_chunk() {
   }
   index.index_length = offset_ + out.size() - (index.offset + index.length);
   write_bytes(out);  // the chunk and its indexes in one write(2)
-  chunk_indexes_.push_back(std::move(index));
+  std::string record;
+  {
+    std::string fields;
+    mcap::put<std::uint64_t>(fields, index.start);
+    mcap::put<std::uint64_t>(fields, index.end);
+    mcap::put<std::uint64_t>(fields, index.offset);
+    mcap::put<std::uint64_t>(fields, index.length);
+    std::string offsets;
+    for (const auto& [channel, at] : index.index_offsets) {
+      mcap::put<std::uint16_t>(offsets, channel);
+      mcap::put<std::uint64_t>(offsets, at);
+    }
+    mcap::put<std::uint32_t>(fields, static_cast<std::uint32_t>(offsets.size()));
+    fields += offsets;
+    mcap::put<std::uint64_t>(fields, index.index_length);
+    mcap::put_string(fields, compression);
+    mcap::put<std::uint64_t>(fields, index.compressed);
+    mcap::put<std::uint64_t>(fields, index.uncompressed);
+    mcap::put_record(record, mcap::kChunkIndex, fields);
+  }
+  if (!chunk_index_file_) {
+    chunk_index_records_ += record;
+  } else if (std::fwrite(record.data(), 1, record.size(), chunk_index_file_) != record.size()) {
+    throw std::runtime_error(path_ + ": cannot keep the chunk index in a temporary file: " +
+                             errno_text());
+  }
+  ++chunk_count_;
   chunk_.clear();
   chunk_index_.clear();
 }
@@ -242,7 +270,7 @@ void McapWriter::close() {
     mcap::put<std::uint32_t>(content, channels_);
     mcap::put<std::uint32_t>(content, 0);  // attachments
     mcap::put<std::uint32_t>(content, static_cast<std::uint32_t>(metadata_indexes_.size()));
-    mcap::put<std::uint32_t>(content, static_cast<std::uint32_t>(chunk_indexes_.size()));
+    mcap::put<std::uint32_t>(content, chunk_count_);
     mcap::put<std::uint64_t>(content, start_time_);
     mcap::put<std::uint64_t>(content, end_time_);
     std::string counts;
@@ -256,25 +284,15 @@ void McapWriter::close() {
     mcap::put_record(records, mcap::kStatistics, content);
     group(mcap::kStatistics, records);
   }
-  records.clear();
-  for (const ChunkIndexRecord& c : chunk_indexes_) {
-    std::string content;
-    mcap::put<std::uint64_t>(content, c.start);
-    mcap::put<std::uint64_t>(content, c.end);
-    mcap::put<std::uint64_t>(content, c.offset);
-    mcap::put<std::uint64_t>(content, c.length);
-    std::string offsets;
-    for (const auto& [channel, at] : c.index_offsets) {
-      mcap::put<std::uint16_t>(offsets, channel);
-      mcap::put<std::uint64_t>(offsets, at);
+  records = chunk_index_records_;
+  if (chunk_index_file_) {
+    std::rewind(chunk_index_file_);
+    char block[1 << 16];
+    std::size_t got = 0;
+    while ((got = std::fread(block, 1, sizeof block, chunk_index_file_)) > 0) records.append(block, got);
+    if (std::ferror(chunk_index_file_)) {
+      throw std::runtime_error(path_ + ": cannot read the chunk index back: " + errno_text());
     }
-    mcap::put<std::uint32_t>(content, static_cast<std::uint32_t>(offsets.size()));
-    content += offsets;
-    mcap::put<std::uint64_t>(content, c.index_length);
-    mcap::put_string(content, zstd_ ? "zstd" : "");
-    mcap::put<std::uint64_t>(content, c.compressed);
-    mcap::put<std::uint64_t>(content, c.uncompressed);
-    mcap::put_record(records, mcap::kChunkIndex, content);
   }
   group(mcap::kChunkIndex, records);
   records.clear();

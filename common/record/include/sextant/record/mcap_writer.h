@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cstdint>
 #include <map>
+#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
@@ -92,7 +93,12 @@ class McapWriter : public ChannelSink {
   std::unique_ptr<char[]> compressed_;  // the compressed records of a chunk, reused
   std::size_t compressed_capacity_ = 0;
 
-  std::vector<ChunkIndexRecord> chunk_indexes_;
+  // The Chunk Index records of the summary, written as each chunk is: to an unlinked temporary
+  // file (nothing held per chunk in memory, one chunk a second of a realtime run), or, when no
+  // temporary file can be made, to chunk_index_records_.
+  std::FILE* chunk_index_file_ = nullptr;
+  std::string chunk_index_records_;
+  std::uint32_t chunk_count_ = 0;
   std::vector<MetadataIndexRecord> metadata_indexes_;
   std::map<ChannelId, std::uint64_t> channel_counts_;
   std::uint64_t message_count_ = 0;
