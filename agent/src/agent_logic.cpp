@@ -47,7 +47,7 @@ AgentLogic::AgentLogic(const AgentLogicOptions& options, AgentTransport& transpo
 
 void AgentLogic::leave() {
   publish_status(AgentState::kStopping, "leaving");
-  transport_.close_control();  // the sensing callback uses the controller: endpoints first
+  close_control();  // the sensing callback uses the controller: endpoints first
 }
 
 AgentCounters AgentLogic::counters() const {
@@ -115,8 +115,12 @@ void AgentLogic::start_control() {
     world = pending_world_;
     pending_spec_.reset();
   }
-  // A new spec (a new run of the world) replaces the endpoints: the mode sets their QoS.
-  transport_.close_control();
+  // The control endpoints opened at the start serve the first run: their QoS is the same in
+  // both modes (sextant/dds/qos.h), and keeping them spares the second round of discovery (and
+  // of crypto tokens under --secure) that recreating them cost. A later run (a new world)
+  // replaces them: the run's state is written only while no sensing callback can read it.
+  const bool later_run = armed_.load(std::memory_order_relaxed);
+  if (later_run) close_control();
   {
     const ControllerFactory& make =
         options_.controllers ? options_.controllers : ControllerFactory(paper_controller);
@@ -132,18 +136,39 @@ void AgentLogic::start_control() {
     run_ = spec.run;
     world_ = world;
     world_watch_.reset();
+    // The world's writers may have matched before its spec arrived (the endpoints open at the
+    // start): the watch begins with what is matched now.
+    const auto now = std::chrono::steady_clock::now();
+    if (sensing_matched_ > 0) world_watch_.matched(sensing_matched_, now);
   }
+  armed_.store(true, std::memory_order_release);  // on_sensing reads the run from now on
   // Announce the run's agent before any command of it: the world takes agent i's commands only
-  // from the participant whose status speaks for agent i in this run.
+  // from the participant whose status speaks for agent i in this run (and it sends sensing only
+  // once every agent said READY, after this).
   publish_status(AgentState::kStarting, "spec received");
-  transport_.open_control(spec.mode);
+  if (!control_open_) open_control(spec.mode);
   spdlog::info("agent {}: spec of run {} received: {} law, {} neighbours, {} mode",
                options_.agent, spec.run, law_name(spec.spec.law), spec.spec.targets.size(),
                mode_name(spec.mode));
 }
 
+void AgentLogic::open_control(Mode mode) {
+  transport_.open_control(mode);
+  control_open_ = true;
+}
+
+void AgentLogic::close_control() {
+  transport_.close_control();  // no sensing callback runs after it returned
+  control_open_ = false;
+  std::lock_guard<std::mutex> lock(mutex_);
+  sensing_matched_ = 0;
+}
+
 void AgentLogic::on_sensing_matched(int current) {
   std::lock_guard<std::mutex> lock(mutex_);
+  sensing_matched_ = current;
+  // Before its spec no world is served: a writer matched and gone then is no world leaving.
+  if (!world_) return;
   world_watch_.matched(current, std::chrono::steady_clock::now());
   wake_.notify_all();
 }
@@ -176,7 +201,7 @@ void AgentLogic::on_sensing(const ReceivedSensing& sample, const ParticipantId& 
   // agent_logic.h) and no allocation once the round and the answer have their shape (the
   // decode and the law reuse round_, twist_ and the law's workspace; agent_allocations_test).
   const auto received = std::chrono::steady_clock::now();
-  if (!controller_) return;
+  if (!armed_.load(std::memory_order_acquire)) return;  // no run served yet: nothing to answer
   if (!world_ || sender != *world_) {
     on_rejected("sensing sample from a participant that is not the world of run " +
                 std::to_string(run_));
@@ -238,6 +263,8 @@ int AgentLogic::run(const std::atomic<bool>& stop) {
     std::lock_guard<std::mutex> lock(mutex_);
     return rejected_ != seen;
   };
+  // Before any spec, with the QoS of both modes (sextant/dds/qos.h): see run() in the header.
+  if (!control_open_) open_control(Mode::kLockstep);
   while (!stop) {
     const auto now = std::chrono::steady_clock::now();
     if (now - asserted > std::chrono::duration<double>(options_.liveliness_period_s)) {
@@ -253,9 +280,10 @@ int AgentLogic::run(const std::atomic<bool>& stop) {
       start_control();
       ready = false;
     }
-    // Ready once both directions to the world are matched: from then on no sample is lost
-    // to discovery (the world starts the clock only when every agent is ready).
-    if (!ready && transport_.control_matched()) {
+    // Ready once a run is served and both directions to the world are matched: from then on
+    // no sample is lost to discovery (the world starts the clock only when every agent is
+    // ready).
+    if (!ready && armed_.load(std::memory_order_relaxed) && transport_.control_matched()) {
       ready = true;
       reported_rejected = publish_status(AgentState::kReady, "ready");
       reported = now;

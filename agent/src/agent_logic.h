@@ -51,7 +51,11 @@ class AgentLogic {
   /// Says AGENT_STARTING on `transport`, which must outlive the logic.
   AgentLogic(const AgentLogicOptions& options, AgentTransport& transport);
 
-  /// Serves until `stop` is set or the world left (0), or the controller failed or the world
+  /// Opens the control endpoints (command writer, sensing reader) at once, before any spec, so
+  /// that they are discovered, and under DDS-Security their crypto tokens exchanged, together
+  /// with the status writer and the spec reader in the agent's first discovery round instead
+  /// of a second one after the spec (docs/security.md, "Start-up of a secure run"). Then
+  /// serves until `stop` is set or the world left (0), or the controller failed or the world
   /// stayed cut off for world_lost_timeout_s (1). A factory's InputError (a spec the law
   /// refuses, or none made) propagates: the program exits 2.
   int run(const std::atomic<bool>& stop);
@@ -78,6 +82,9 @@ class AgentLogic {
   /// Writes the agent's status; returns the rejection count it carried.
   std::uint64_t publish_status(AgentState state, const std::string& message);
   void start_control();
+  /// The transport's, with control_open_ (and the reader's matches) kept in step.
+  void open_control(Mode mode);
+  void close_control();
 
   const AgentLogicOptions options_;
   AgentTransport& transport_;
@@ -89,9 +96,12 @@ class AgentLogic {
   std::optional<SpecReceived> pending_spec_;  // received, not yet in use
   ParticipantId pending_world_{};             // who sent it
 
-  // The run served. Written by start_control (under mutex_) only while the control endpoints
-  // are closed, so while no sensing callback runs (AgentTransport::open_control); read by
-  // on_sensing without a lock: the per-sample path takes no lock, as a bare echo takes none.
+  // The run served. Written by start_control (under mutex_) only while no sensing callback
+  // reads it: for the first run before armed_ is set (on_sensing reads nothing before it sees
+  // armed_), for a later run while the control endpoints are closed (AgentTransport::
+  // open_control); read by on_sensing without a lock: the per-sample path takes no lock, as a
+  // bare echo takes none.
+  std::atomic<bool> armed_{false};          // a run is served: sensing samples are decoded
   std::optional<ParticipantId> world_;      // the world of the run served: the only
                                             // participant whose sensing and spec count
   std::unique_ptr<Controller> controller_;  // in use by the sensing callback
@@ -107,9 +117,14 @@ class AgentLogic {
   std::atomic<std::uint64_t> commands_{0};
   std::atomic<long> last_step_{-1};
   std::uint64_t rejected_ = 0;  // under mutex_
+  int sensing_matched_ = 0;     // under mutex_: the world's writers matched to the open reader
 
   std::string failure_;     // the controller failed (under mutex_): run() exits 1
   WorldWatch world_watch_;  // under mutex_: whether the world is still there to serve
+                            // (told of matches only once a run is served)
+
+  // The main loop's own (run, start_control, leave).
+  bool control_open_ = false;
 };
 
 }  // namespace sextant::agent

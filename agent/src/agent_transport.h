@@ -64,8 +64,10 @@ class AgentTransport {
   virtual void publish_status(const StatusReport& status) = 0;
   /// The agent's liveliness (its status writer's lease, docs/reliability.md).
   virtual void assert_liveliness() = 0;
-  /// Creates the command writer and the sensing reader of a run with the QoS of its mode; no
-  /// sensing sample arrives before, and none after close_control() returned.
+  /// Creates the command writer and the sensing reader with the QoS of `mode` (the same in both
+  /// modes, sextant/dds/qos.h): AgentLogic opens them at its start, before any spec, and keeps
+  /// them for its first run. No sensing sample arrives before, and none after close_control()
+  /// returned.
   virtual void open_control(Mode mode) = 0;
   virtual void close_control() = 0;
   /// Both directions to the world matched: the sensing reader and the command writer.

@@ -37,7 +37,11 @@ using sextant::testing::counts_of;
 /// Keeps the last command in storage of its own (copied, not allocated once it has the shape).
 class CountingTransport : public AgentTransport {
  public:
-  void publish_status(const StatusReport&) override {}
+  void publish_status(const StatusReport& status) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ready_ = ready_ || status.state == AgentState::kReady;
+    changed_.notify_all();
+  }
   void assert_liveliness() override {}
   void open_control(Mode) override {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -58,9 +62,11 @@ class CountingTransport : public AgentTransport {
     ++written_;
     return true;
   }
-  bool wait_open() {
+  /// The run is served: the control endpoints are open (they are from the logic's start) and
+  /// the spec's run armed (its READY follows that).
+  bool wait_ready() {
     std::unique_lock<std::mutex> lock(mutex_);
-    return changed_.wait_for(lock, kPatience, [&] { return open_; });
+    return changed_.wait_for(lock, kPatience, [&] { return open_ && ready_; });
   }
   Twist last_;
   long last_step_ = -1;
@@ -70,6 +76,7 @@ class CountingTransport : public AgentTransport {
   std::mutex mutex_;
   std::condition_variable changed_;
   bool open_ = false;
+  bool ready_ = false;
 };
 
 class Sample : public ReceivedSensing {
@@ -137,8 +144,8 @@ PerSample measure(Law law, int samples) {
   std::thread main_loop([&] { logic.run(stop); });
   logic.on_spec(SpecReceived{spec, 7, run, Mode::kLockstep, false}, kWorld);
   PerSample result;
-  if (!transport.wait_open()) {
-    ADD_FAILURE() << "the logic never opened its control endpoints";
+  if (!transport.wait_ready()) {
+    ADD_FAILURE() << "the logic never served the spec's run";
   } else {
     long step = 0;
     auto answer = [&] {
@@ -231,7 +238,7 @@ TEST(AgentAllocations, TheAnswerIsTheLawsAnswer) {
     std::atomic<bool> stop{false};
     std::thread main_loop([&] { logic.run(stop); });
     logic.on_spec(SpecReceived{spec, 7, run, Mode::kLockstep, false}, kWorld);
-    ASSERT_TRUE(transport.wait_open());
+    ASSERT_TRUE(transport.wait_ready());
     logic.on_sensing(Sample(message), kWorld);
     logic.on_sensing(Sample(message), kWorld);
     stop = true;

@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -191,8 +192,8 @@ AgentLogicOptions options_for_run(std::uint64_t run) {
   return options;
 }
 
-/// Serving starts the logic, the world's spec opens the control endpoints, the matching makes
-/// it ready.
+/// Serving starts the logic (which opens its control endpoints), the world's spec starts the
+/// run, the matching makes it ready.
 void make_ready(Serving& serving, MemoryTransport& transport, std::uint64_t run) {
   serving.logic.on_spec(spec_of_run(run), kWorld);
   ASSERT_TRUE(transport.wait([](const MemoryTransport& t) { return t.open_; }));
@@ -288,6 +289,68 @@ TEST(AgentLogic, FollowsANewRunWhenNoneWasAsked) {
   serving.logic.on_sensing(sensing(7, 2), kWorld);  // the old world and run: no longer served
   EXPECT_EQ(transport.commands_.size(), 1u);
   EXPECT_EQ(serving.logic.counters().rejected, 1u);
+  EXPECT_EQ(serving.join(), 0);
+}
+
+// The control endpoints are opened at the start, before any spec, and kept for the spec's run
+// (the QoS is the same in both modes): under DDS-Security their discovery and crypto tokens then
+// travel in the agent's first round with the status writer and the spec reader, instead of a
+// second round after the spec that a lost datagram could hold up for the 3 s period of Fast
+// DDS's volatile-message heartbeat (docs/security.md, "Start-up of a secure run").
+TEST(AgentLogic, OpensItsControlEndpointsBeforeTheSpecAndKeepsThemForItsRun) {
+  MemoryTransport transport;
+  Serving serving(options_for_run(5), transport);
+  ASSERT_TRUE(transport.wait([](const MemoryTransport& t) { return t.open_; }));
+  // Matched before the spec: still not ready, nothing is served yet.
+  transport.set_matched(true);
+  serving.logic.on_sensing(sensing(5, 1), kWorld);
+  ASSERT_TRUE(transport.wait([](const MemoryTransport& t) { return t.asserted_ >= 2; }));
+  EXPECT_FALSE(transport.has_status(AgentState::kReady));
+  EXPECT_TRUE(transport.commands_.empty());
+  serving.logic.on_spec(spec_of_run(5, Mode::kRealtime), kWorld);
+  ASSERT_TRUE(
+      transport.wait([](const MemoryTransport& t) { return t.has_status(AgentState::kReady); }));
+  EXPECT_EQ(transport.opened_, 1);  // the endpoints of the start serve the run: not reopened
+  EXPECT_TRUE(transport.open_);
+  // The run's STARTING ("spec received") comes before its READY.
+  const auto spec_status = std::find_if(
+      transport.statuses_.begin(), transport.statuses_.end(),
+      [](const StatusReport& s) { return s.run == 5 && s.state == AgentState::kStarting; });
+  const auto ready_status =
+      std::find_if(transport.statuses_.begin(), transport.statuses_.end(),
+                   [](const StatusReport& s) { return s.state == AgentState::kReady; });
+  EXPECT_LT(spec_status - transport.statuses_.begin(), ready_status - transport.statuses_.begin());
+  serving.logic.on_sensing(sensing(5, 2), kWorld);
+  ASSERT_TRUE(transport.wait([](const MemoryTransport& t) { return !t.commands_.empty(); }));
+  EXPECT_EQ(transport.commands_[0].step, 2);
+  EXPECT_EQ(serving.join(), 0);
+}
+
+// A world's sensing writer matched before its spec (the endpoints open at the start) counts
+// for the watch: when it goes afterwards, the world left.
+TEST(AgentLogic, AWorldMatchedBeforeItsSpecIsWatchedFromTheSpec) {
+  MemoryTransport transport;
+  Serving serving(options_for_run(5), transport);
+  ASSERT_TRUE(transport.wait([](const MemoryTransport& t) { return t.open_; }));
+  serving.logic.on_sensing_matched(1);
+  make_ready(serving, transport, 5);
+  serving.logic.on_sensing_matched(0);  // its writer went, no goodbye heard
+  EXPECT_EQ(serving.wait_exit(), 0);
+}
+
+// Before a spec no world is served: a writer that matched and went then (another run's world,
+// gone) is not this agent's world leaving.
+TEST(AgentLogic, AWriterGoneBeforeTheSpecIsNoWorldLeaving) {
+  MemoryTransport transport;
+  Serving serving(options_for_run(5), transport);
+  ASSERT_TRUE(transport.wait([](const MemoryTransport& t) { return t.open_; }));
+  serving.logic.on_sensing_matched(1);
+  serving.logic.on_sensing_matched(0);
+  // Past the goodbye grace (WorldWatch::kGoodbyeGrace) and a few main-loop polls.
+  std::this_thread::sleep_for(WorldWatch::kGoodbyeGrace + std::chrono::milliseconds(300));
+  EXPECT_EQ(serving.code.load(), -1);  // still waiting for its spec
+  make_ready(serving, transport, 5);
+  EXPECT_EQ(serving.code.load(), -1);
   EXPECT_EQ(serving.join(), 0);
 }
 
@@ -417,7 +480,7 @@ TEST(AgentLogic, AFactoryThatRefusesOrMakesNothingIsBadInput) {
     EXPECT_EQ(serving.wait_exit(), 2);
     EXPECT_NE(serving.error.find(refuse ? "(8) only" : "made no controller"), std::string::npos)
         << serving.error;
-    EXPECT_EQ(transport.opened_, 0);
+    EXPECT_FALSE(transport.has_status(AgentState::kReady));  // no run was started
   }
 }
 
