@@ -6,7 +6,8 @@ For each agent count N it runs `sextant run` of the benchmark formation (the one
 dds_bench's LockstepStep: random 3-D positions, every agent joined to the three before it)
 plain and secure under each governance variant below, in turn, `--repeat` times, and prints
 one table: the lockstep step (`step_wall_us`), the start-up until every agent matched
-(`startup_s`) in lockstep and in realtime, and whether the run used data sharing. The plain
+(`startup_s`) in lockstep and in realtime, whether the run used data sharing, and how many
+datagrams the kernel dropped at the run's UDP sockets (discovery and metatraffic). The plain
 baseline is measured in the same invocation, interleaved with the secure runs.
 
 A variant is a governance (docs/security.md): the script makes one credential set per N with
@@ -16,6 +17,7 @@ DIR`. Every run holds the machine-wide DDS lock (/tmp/sextant-dds.lock) while it
 
 usage: secure_cost.py --sextant BIN [--agents 8,32,64] [--variants shipped,...]
                       [--steps 1000] [--repeat 1] [--domain 80] [--work DIR] [--modes ...]
+                      [--profile-file FILE]
 """
 import argparse
 import fcntl
@@ -113,20 +115,44 @@ def shm_pools():
     return {n for n in os.listdir("/dev/shm") if n.startswith("fast_datasharing_")}
 
 
+def udp_drops(domain):
+    """Datagrams the kernel dropped at each UDP socket bound to one of the domain's ports
+    (7400 + 250 * domain and the 249 after it: every participant's discovery and metatraffic
+    ports), from /proc/net/udp: {socket inode: drops}. Sockets of a run are new, so their count
+    is the run's (docs/security.md, "Start-up of a secure run")."""
+    first = 7400 + 250 * domain
+    drops = {}
+    try:
+        with open("/proc/net/udp") as f:
+            next(f)
+            for line in f:
+                fields = line.split()
+                port = int(fields[1].split(":")[1], 16)
+                if first <= port < first + 250:
+                    drops[fields[9]] = int(fields[12])
+    except OSError:
+        pass
+    return drops
+
+
 def one_run(args, scenario, out, extra):
     """One `sextant run` under the DDS lock; its summary and whether it mapped a data-sharing
     pool (seen by polling /dev/shm while it runs)."""
     shutil.rmtree(out, ignore_errors=True)
     argv = [args.sextant, "run", scenario, "--out", out, "--quiet", "--no-plot", "--domain",
             str(args.domain), *extra]
+    if args.profile_file:
+        argv += ["--profile-file", args.profile_file]
     with open(LOCK, "a") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         before = shm_pools()
         started = time.time()
         p = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         sharing = False
+        drops = {}
         while p.poll() is None:
             sharing = sharing or bool(shm_pools() - before)
+            drops.update(udp_drops(args.domain))
             time.sleep(0.05)
         output = p.stdout.read()
         wall = time.time() - started
@@ -136,6 +162,7 @@ def one_run(args, scenario, out, extra):
         s = json.load(f)
     s["wall_s"] = wall
     s["data_sharing"] = sharing
+    s["udp_drops"] = sum(drops.values())
     return s
 
 
@@ -151,6 +178,8 @@ def main():
     parser.add_argument("--domain", type=int, default=80)
     parser.add_argument("--work", default="/tmp/sextant-secure-cost")
     parser.add_argument("--json", help="write every run's numbers here")
+    parser.add_argument("--profile-file", help="the Fast DDS profile of every run (sextant run "
+                        "--profile-file; default: the run's own, profiles/loopback.xml)")
     args = parser.parse_args()
     args.sextant = os.path.abspath(args.sextant)
     counts = [int(n) for n in args.agents.split(",")]
@@ -189,7 +218,8 @@ def main():
                     if s:
                         print(f"N={n} {variant:18s} {mode:8s} step {s['step_wall_us']:9.1f} us  "
                               f"start-up {s['startup_s']:6.2f} s  data sharing "
-                              f"{'yes' if s['data_sharing'] else 'no'}  wall {s['wall_s']:.1f} s",
+                              f"{'yes' if s['data_sharing'] else 'no'}  udp drops "
+                              f"{s['udp_drops']:4d}  wall {s['wall_s']:.1f} s",
                               flush=True)
         set_governance(creds, "shipped")
     load = os.getloadavg()
@@ -197,7 +227,7 @@ def main():
           f"{args.repeat} run(s)\n")
     header = ["N", "governance", "rtps / discovery / liveliness / metadata / data",
               "lockstep step", "x plain", "start-up lockstep", "start-up realtime",
-              "data sharing"]
+              "data sharing", "udp drops per run"]
     print("| " + " | ".join(header) + " |")
     print("|" + "|".join("---" for _ in header) + "|")
 
@@ -218,8 +248,10 @@ def main():
                        "no" if not any(s["data_sharing"] for s in runs) else "some") if runs else "-"
             cell = lambda v, fmt: "failed" if v is None else fmt.format(v)  # noqa: E731
             ratio = "-" if step is None or not base else f"{step / base:.2f}x"
+            drops = (f"{statistics.median(s['udp_drops'] for s in runs):.0f} "
+                     f"(max {max(s['udp_drops'] for s in runs)})") if runs else "-"
             print(f"| {n} | {variant} | {kinds} | {cell(step, '{:.0f} us')} | {ratio} | "
-                  f"{cell(up_l, '{:.2f} s')} | {cell(up_r, '{:.2f} s')} | {sharing} |")
+                  f"{cell(up_l, '{:.2f} s')} | {cell(up_r, '{:.2f} s')} | {sharing} | {drops} |")
     if args.json:
         with open(args.json, "w") as f:
             json.dump([{"agents": n, "variant": v, "mode": m, "runs": r}
