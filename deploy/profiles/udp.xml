@@ -20,12 +20,6 @@
           <address>THIS_HOST_ADDRESS</address>
         </interfaceWhiteList>
         <maxInitialPeersRange>120</maxInitialPeersRange>
-        <!-- Room for the start-up burst at the world's metatraffic port: with the kernel's
-             default (net.core.rmem_default, 208 KB) the world's socket dropped 49-99 datagrams
-             in each 8-agent secure start-up on a loaded machine, and a lost crypto-token message
-             waits for the 3 s heartbeat of Fast DDS's volatile-message writer (docs/security.md,
-             "Start-up of a secure run"). The kernel caps it at net.core.rmem_max. -->
-        <receiveBufferSize>4194304</receiveBufferSize>
       </transport_descriptor>
     </transport_descriptors>
 
