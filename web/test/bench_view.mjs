@@ -1,12 +1,12 @@
 // The numbers of `sextant view` (docs/performance.md, "View"); each with its baseline in the
 // same run. Usage (from the build tree; DDS ones under the machine's DDS lock):
 //   node web/test/bench_view.mjs seek    --sextant build/coordinator/sextant --work /tmp/vb
-//   node web/test/bench_view.mjs fps     --sextant ... --work ...
+//   node web/test/bench_view.mjs fps     --sextant ... --work ... [--before DIR] [--flags vsync,uncapped]
 //   node web/test/bench_view.mjs latency --sextant ... --work ... --domain 93
 //   node web/test/bench_view.mjs cost    --sextant ... --work ... --domain 93 [--runs 3]
 import { chromium } from "playwright-core";
 import { execFileSync } from "node:child_process";
-import { mkdirSync, mkdtempSync, readFileSync, rmSync, statSync } from "node:fs";
+import { mkdirSync, mkdtempSync, readdirSync, readFileSync, rmSync, statSync, writeFileSync } from "node:fs";
 import { tmpdir, loadavg } from "node:os";
 import { join } from "node:path";
 import { args, check, playback, sleep, startRun, startView, stopView, waitFor } from "./common.mjs";
@@ -23,11 +23,19 @@ const load = () => loadavg().map((x) => x.toFixed(2)).join(" ");
 const quantile = (xs, q) => { const s = [...xs].sort((x, y) => x - y); return s[Math.min(s.length - 1, Math.floor(q * s.length))]; };
 
 /// A generated formation's recorded sim run: n agents, `duration` s of dt 0.01.
-function recordedRun(name, agents, duration, dimension = 3) {
+/// recordEvery: integration.record_every (default: the scenario's own, which records at most
+/// about 200 000 rows).
+function recordedRun(name, agents, duration, dimension = 3, recordEvery = null) {
   const dir = join(work, name);
   sextant("generate", "henneberg", "--agents", String(agents), "--dimension", String(dimension), "--seed", "3",
           "--out", join(work, `${name}.formation.yaml`), "--scenario", join(work, `${name}.yaml`),
           "--duration", String(duration));
+  if (recordEvery) {
+    const yaml = join(work, `${name}.yaml`), text = readFileSync(yaml, "utf8");
+    const edited = text.replace(/integration: \{([^}]*)\}/, `integration: {$1, record_every: ${recordEvery}}`);
+    check(edited !== text, `${yaml}: no integration line to add record_every to`);
+    writeFileSync(yaml, edited);
+  }
   sextant("sim", join(work, `${name}.yaml`), "--out", dir, "--quiet", "--no-plot");
   return dir;
 }
@@ -64,21 +72,186 @@ async function seek() {
   }
 }
 
+// ---------------------------------------------------------------- fps
+// Frames per second of the page beside the floor of this machine, all in the same run, the
+// same headless Chromium, the same flags and the same canvas size (the page's scene canvas):
+//   raf          a bare requestAnimationFrame loop, no WebGL: the browser's frame clock;
+//   webgl        a bare page with a three.js WebGLRenderer (the page's options) drawing an
+//                empty scene every animation frame: what software WebGL can do at all;
+//   view N       the page of `sextant view` replaying an N-agent run at 1x (recorded every
+//                other step: 50 poses/s offered, above the 30 frames/s asked);
+//   before view  the same with the page's files of --before DIR (e.g. an older web/src),
+//                served in place of the view's own: before and after in one run.
+// Every row counts the frames the page drew (bare pages: every animation frame; the view: its
+// renders, window.sextantView.frames) and the poses it drew, and times the page's own work in
+// its animation-frame callbacks (performance.now() around each, by an init script).
+// --flags vsync|uncapped|vsync,uncapped (default both): the bench's Chromium flags as they are
+// (vsync: Chromium's 60 Hz frame clock) or with --disable-gpu-vsync --disable-frame-rate-limit.
+const flagSets = { vsync: chromiumArgs,
+                   uncapped: [...chromiumArgs, "--disable-gpu-vsync", "--disable-frame-rate-limit"] };
+
+// Bare pages, served by page.route() at the view's origin (the three.js of the view's vendor/).
+const barePages = {
+  "bench/raf.html": `<!doctype html><meta charset="utf-8"><body style="margin:0">
+<canvas id="canvas" style="display:block"></canvas><script>
+const q = new URLSearchParams(location.search), c = document.getElementById("canvas");
+c.style.width = q.get("w") + "px"; c.style.height = q.get("h") + "px";
+window.bench = { frames: 0 };
+function frame() { requestAnimationFrame(frame); window.bench.frames += 1; }
+requestAnimationFrame(frame);
+</script>`,
+  "bench/webgl.html": `<!doctype html><meta charset="utf-8"><body style="margin:0">
+<canvas id="canvas" style="display:block"></canvas>
+<script type="importmap">{ "imports": { "three": "../vendor/three.module.js" } }</script>
+<script type="module">
+import * as THREE from "three";
+const q = new URLSearchParams(location.search), canvas = document.getElementById("canvas");
+canvas.style.width = q.get("w") + "px"; canvas.style.height = q.get("h") + "px";
+const renderer = new THREE.WebGLRenderer({ canvas, antialias: q.get("antialias") !== "0",
+                                           preserveDrawingBuffer: q.get("preserve") === "1" });
+renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 1));
+renderer.setSize(Number(q.get("w")), Number(q.get("h")), false);
+const scene = new THREE.Scene();
+scene.background = new THREE.Color(0xf8f8f6);
+const camera = new THREE.PerspectiveCamera(45, Number(q.get("w")) / Number(q.get("h")), 0.01, 1000);
+window.bench = { frames: 0 };
+function frame() { requestAnimationFrame(frame); renderer.render(scene, camera); window.bench.frames += 1; }
+requestAnimationFrame(frame);
+</script>`,
+};
+
+// In every page before its scripts: each animation-frame callback timed (the page's own work).
+const timeFrames = () => {
+  const raf = window.requestAnimationFrame.bind(window);
+  const work = { callbacks: 0, ms: 0, max: 0, samples: [] };
+  window.benchWork = work;
+  window.requestAnimationFrame = (callback) => raf((t) => {
+    const started = performance.now();
+    try { callback(t); } finally {
+      const ms = performance.now() - started;
+      work.callbacks += 1; work.ms += ms; work.max = Math.max(work.max, ms);
+      if (work.samples.length < 20000) work.samples.push(ms);
+    }
+  });
+};
+
+/// CPU time (ms, user + system) of the Chromium of `profile` by process type (gpu-process,
+/// renderer, browser, utility...), from /proc: software WebGL (SwiftShader) renders on worker
+/// threads of the GPU process that Chromium's own trace does not show.
+const clockTicks = Number(execFileSync("getconf", ["CLK_TCK"]).toString());
+function chromiumCpu(profile) {
+  const out = {};
+  for (const pid of readdirSync("/proc").filter((d) => /^\d+$/.test(d))) {
+    try {
+      const cmdline = readFileSync(`/proc/${pid}/cmdline`, "utf8");
+      if (!cmdline.includes(profile)) continue;
+      const type = (/--type=([a-z-]+)/.exec(cmdline) || [null, "browser"])[1];
+      const stat = readFileSync(`/proc/${pid}/stat`, "utf8");
+      const fields = stat.slice(stat.lastIndexOf(")") + 2).split(" ");
+      out[type] = (out[type] || 0) + ((Number(fields[11]) + Number(fields[12])) * 1000) / clockTicks;
+    } catch { /* a process that ended */ }
+  }
+  return out;
+}
+
+/// The page's files from `dir` in place of the view's own (vendor/ and the bench pages aside).
+async function servePageFrom(page, origin, dir) {
+  await page.route(`${origin}**`, (route) => {
+    const path = new URL(route.request().url()).pathname.replace(/^\//, "") || "index.html";
+    if (barePages[path]) return route.fulfill({ contentType: "text/html", body: barePages[path] });
+    if (!dir || path.startsWith("vendor/") || path.startsWith("api/")) return route.continue();
+    const types = { html: "text/html", js: "text/javascript", css: "text/css" };
+    const file = join(dir, path);
+    try {
+      return route.fulfill({ contentType: types[path.split(".").pop()] || "application/octet-stream",
+                             body: readFileSync(file) });
+    } catch { return route.continue(); }
+  });
+}
+
 async function fps() {
-  for (const [name, agents, query] of [["fps_8", 8, ""], ["fps_256", 256, ""],
-                                       ["fps_256", 256, "?antialias=0"]]) {
-    const dir = recordedRun(name, agents, Number(a.duration || 20));
-    const view = await startView(a.sextant, [dir, "--play"]);
-    const { page, close } = await openPage(view.url, query);
-    await waitFor("the page drawing", () => page.evaluate((n) => window.sextantView.agents === n && window.sextantView.frames > 10, agents), 60000, 100);
-    const f0 = await page.evaluate(() => [window.sextantView.frames, window.sextantView.renders.length, performance.now()]);
-    await sleep(10000);
-    const f1 = await page.evaluate(() => [window.sextantView.frames, window.sextantView.renders.length, performance.now()]);
-    const seconds = (f1[2] - f0[2]) / 1000;
-    await close();
-    await stopView(view);
-    console.log(`fps ${name}${query}: ${agents} agents, ${((f1[0] - f0[0]) / seconds).toFixed(1)} frames/s, ` +
-      `${((f1[1] - f0[1]) / seconds).toFixed(1)} poses/s received, over ${seconds.toFixed(1)} s (load ${load()})`);
+  const seconds = Number(a.seconds || 10);
+  const flags = (a.flags || "vsync,uncapped").split(",");
+  for (const f of flags) check(flagSets[f], `--flags ${f}: one of ${Object.keys(flagSets).join(", ")}`);
+  // Recorded every other step: 50 poses/s at 1x, more than the page is asked to draw.
+  const runs = { 8: recordedRun("fps_8", 8, Number(a.duration || 60), 3, 2),
+                 256: recordedRun("fps_256", 256, Number(a.duration || 60), 3, 2) };
+  const offered = {};
+  for (const [n, dir] of Object.entries(runs)) {
+    const rows = new Set(readFileSync(join(dir, "trajectory.csv"), "utf8").split("\n").slice(1)
+                           .map((l) => l.split(",")[0]).filter((t) => t !== "")).size;
+    offered[n] = rows / Number(a.duration || 60);
+  }
+  const before = a.before ? [["before ", a.before], ["", null]] : [["", null]];
+  const cases = [];
+  for (const [label, dir] of before) {
+    cases.push({ name: `${label}view 8`, agents: 8, dir, query: "" });
+    cases.push({ name: `${label}view 256`, agents: 256, dir, query: "" });
+    cases.push({ name: `${label}view 256 ?antialias=0`, agents: 256, dir, query: "?antialias=0" });
+  }
+  cases.unshift({ name: "raf", bare: "bench/raf.html" },
+                { name: "webgl", bare: "bench/webgl.html", query: "&antialias=1&preserve=1" },
+                { name: "webgl antialias=0", bare: "bench/webgl.html", query: "&antialias=0&preserve=1" });
+  const results = [];
+  for (const flag of flags) {
+    let canvas = null;
+    for (const c of cases) {
+      const agents = c.agents || 8;
+      const view = await startView(a.sextant, [runs[agents], "--play"]);
+      const profile = mkdtempSync(join(tmpdir(), "sextant-chromium-"));
+      const context = await chromium.launchPersistentContext(profile, {
+        executablePath: "/usr/bin/chromium", headless: true, args: flagSets[flag],
+        viewport: { width: 1280, height: 720 }, ignoreDefaultArgs: ["--headless"],
+      });
+      try {
+        const page = await context.newPage();
+        await page.addInitScript(timeFrames);
+        await servePageFrom(page, view.url, c.dir);
+        if (!canvas) {  // the page's scene canvas, in CSS pixels: the size of every row
+          await page.goto(view.url);
+          await waitFor("the page's canvas", () => page.evaluate(() => window.sextantView && window.sextantView.frames > 0), 60000, 100);
+          canvas = await page.evaluate(() => { const c = document.getElementById("canvas"); return { w: c.clientWidth, h: c.clientHeight }; });
+        }
+        const counter = c.bare ? "window.bench.frames" : "window.sextantView.frames";
+        const posesDrawn = c.bare ? "0" : "window.sextantView.renders.filter((r) => r.rendered !== undefined).length";
+        await page.goto(c.bare ? `${view.url}${c.bare}?w=${canvas.w}&h=${canvas.h}${c.query}` : `${view.url}${c.query}`);
+        await waitFor(`${c.name} drawing`, () => page.evaluate(c.bare ? "window.bench && window.bench.frames > 10"
+          : `window.sextantView && window.sextantView.agents === ${agents} && window.sextantView.frames > 10`), 60000, 100);
+        const sample = () => page.evaluate(`[${counter}, ${posesDrawn}, performance.now(), window.benchWork.callbacks, window.benchWork.ms, window.benchWork.samples.length]`);
+        const s0 = await sample(), cpu0 = chromiumCpu(profile);
+        await sleep(seconds * 1000);
+        const s1 = await sample(), cpu1 = chromiumCpu(profile);
+        const work = await page.evaluate(([from, to]) => window.benchWork.samples.slice(from, to), [s0[5], s1[5]]);
+        const wall = (s1[2] - s0[2]) / 1000;
+        const r = { flag, name: c.name, agents: c.agents, frames: (s1[0] - s0[0]) / wall, poses: (s1[1] - s0[1]) / wall,
+                    callbacks: (s1[3] - s0[3]) / wall, workMs: (s1[4] - s0[4]) / Math.max(1, s1[0] - s0[0]),
+                    workP50: quantile(work, 0.5), busy: (s1[4] - s0[4]) / (wall * 1000), load: load() };
+        const drawn = Math.max(1, s1[0] - s0[0]), cpu = (type) => ((cpu1[type] || 0) - (cpu0[type] || 0)) / drawn;
+        r.gpuMs = cpu("gpu-process"); r.rendererMs = cpu("renderer");
+        r.allMs = Object.keys(cpu1).reduce((sum, type) => sum + cpu(type), 0);
+        results.push(r);
+        console.log(`fps [${flag}] ${r.name}: ${r.frames.toFixed(1)} frames/s` +
+          (c.bare ? "" : `, ${r.poses.toFixed(1)} poses drawn/s of ${offered[agents].toFixed(0)} offered`) +
+          `; the page's work ${r.workMs.toFixed(2)} ms a frame drawn (p50 of callbacks ${r.workP50.toFixed(2)} ms, ` +
+          `${(r.busy * 100).toFixed(0)} % of the wall time), ${r.callbacks.toFixed(1)} animation frames/s; ` +
+          `CPU a frame drawn: GPU process ${r.gpuMs.toFixed(1)} ms, renderer ${r.rendererMs.toFixed(1)} ms, all of Chromium ${r.allMs.toFixed(1)} ms; ` +
+          `canvas ${canvas.w}x${canvas.h}, ${wall.toFixed(1)} s (load ${r.load})`);
+      } finally {
+        await context.close();
+        rmSync(profile, { recursive: true, force: true });
+        await stopView(view);
+      }
+    }
+  }
+  // Ratios to the floor of the same run and flags.
+  for (const flag of flags) {
+    const of = (name) => results.find((r) => r.flag === flag && r.name === name);
+    const raf = of("raf"), gl = of("webgl");
+    for (const r of results.filter((x) => x.flag === flag && x.agents)) {
+      console.log(`fps [${flag}] ${r.name}: ${r.frames.toFixed(1)} frames/s = ${(r.frames / gl.frames).toFixed(2)} of bare WebGL ` +
+                  `(${gl.frames.toFixed(1)}), ${(r.frames / raf.frames).toFixed(2)} of bare rAF (${raf.frames.toFixed(1)}); ` +
+                  `CPU a frame ${r.allMs.toFixed(1)} ms = ${(r.allMs / gl.allMs).toFixed(1)}x bare WebGL's (${gl.allMs.toFixed(1)} ms)`);
+    }
   }
 }
 
@@ -129,7 +302,7 @@ async function cost() {
         // that the browser's start-up is not counted: what watching costs the run.
         const view = await startView(a.sextant, ["--domain", a.domain, "--scenario", scenario, "--run-dir", out]);
         const { page, close } = await openPage(view.url);
-        await waitFor("the page", () => page.evaluate(() => window.sextantView && window.sextantView.connected && window.sextantView.frames > 5), 60000, 100);
+        await waitFor("the page", () => page.evaluate(() => window.sextantView && window.sextantView.connected && window.sextantView.frames > 0), 60000, 100);
         sextant("run", scenario, "--out", out, "--domain", a.domain, "--quiet", "--no-plot");
         const drawn = await page.evaluate(() => window.sextantView.renders.length);
         check(drawn > 0, "the page drew nothing of the run");
