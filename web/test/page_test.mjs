@@ -56,7 +56,8 @@ async function replay() {
     const n = trajectory[0].poses.length;
     await waitFor("the page to draw the formation", () => page.evaluate((n) =>
       window.sextantView && window.sextantView.agents === n && window.sextantView.formation &&
-      window.sextantView.frames > 5, n), 30000, 100);
+      window.sextantView.renders.length > 0 &&
+      window.sextantView.renders[window.sextantView.renders.length - 1].rendered !== undefined, n), 30000, 100);
     await sleep(300);
     check(await page.textContent("#agents") === String(n), `the page says ${await page.textContent("#agents")} agents, the run has ${n}`);
     check(await page.textContent("#step") === "0", `the page says step ${await page.textContent("#step")} at the start`);
@@ -99,7 +100,8 @@ async function live() {
     run = await startRun(a.sextant, [a.live, "--out", a["run-dir"], "--domain", a.domain]);
     await page.goto(run.url);
     await waitFor("the page to draw the live formation", () => page.evaluate(() =>
-      window.sextantView && window.sextantView.agents > 0 && window.sextantView.frames > 5 &&
+      window.sextantView && window.sextantView.agents > 0 && window.sextantView.renders.length > 0 &&
+      window.sextantView.renders[window.sextantView.renders.length - 1].rendered !== undefined &&
       window.sextantView.step !== null && window.sextantView.formation), 60000, 50);
     const n = await page.evaluate(() => window.sextantView.formation.agents);
     check(await page.textContent("#agents") === String(n), `the page says ${await page.textContent("#agents")} agents, the run has ${n}`);
