@@ -83,17 +83,21 @@ export function sceneChanged(rebuild = false) {
 }
 
 function frame() {
-  hooks.beforeFrame();
-  resize();
-  if (state.dirty) {
-    state.dirty = false;
-    updateScene();
+  try {
+    hooks.beforeFrame();
+    resize();
+    if (state.dirty) {
+      state.dirty = false;
+      updateScene();
+    }
+    controls.update();
+    renderer.render(scene, camera);
+    view.frames += 1;
+  } finally {
+    // Whatever asked for a frame while this one was made is in it (and a frame that threw
+    // does not stop the next).
+    frameRequested = false;
   }
-  controls.update();
-  renderer.render(scene, camera);
-  view.frames += 1;
-  // Whatever asked for a frame while this one was made is in it.
-  frameRequested = false;
   hooks.afterFrame(performance.timeOrigin + performance.now());
 }
 

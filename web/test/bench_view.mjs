@@ -1,7 +1,7 @@
 // The numbers of `sextant view` (docs/performance.md, "View"); each with its baseline in the
 // same run. Usage (from the build tree; DDS ones under the machine's DDS lock):
 //   node web/test/bench_view.mjs seek    --sextant build/coordinator/sextant --work /tmp/vb
-//   node web/test/bench_view.mjs fps     --sextant ... --work ... [--before DIR] [--flags vsync,uncapped]
+//   node web/test/bench_view.mjs fps     --sextant ... --work ... [--before DIR] [--repeat K] [--seconds S]
 //   node web/test/bench_view.mjs latency --sextant ... --work ... --domain 93
 //   node web/test/bench_view.mjs cost    --sextant ... --work ... --domain 93 [--runs 3]
 import { chromium } from "playwright-core";
@@ -85,8 +85,11 @@ async function seek() {
 // Every row counts the frames the page drew (bare pages: every animation frame; the view: its
 // renders, window.sextantView.frames) and the poses it drew, and times the page's own work in
 // its animation-frame callbacks (performance.now() around each, by an init script).
-// --flags vsync|uncapped|vsync,uncapped (default both): the bench's Chromium flags as they are
-// (vsync: Chromium's 60 Hz frame clock) or with --disable-gpu-vsync --disable-frame-rate-limit.
+// --flags vsync|uncapped|vsync,uncapped (default vsync): the bench's Chromium flags as they are
+// (vsync: Chromium's 60 Hz frame clock) or with --disable-gpu-vsync --disable-frame-rate-limit
+// (not an honest rate with SwiftShader: its draw threads then do next to nothing, the display
+// compositor swaps no frame, and the renderer's frames are counted undrawn; docs/performance.md).
+// --repeat K: the rows K times over, interleaved, and their medians.
 const flagSets = { vsync: chromiumArgs,
                    uncapped: [...chromiumArgs, "--disable-gpu-vsync", "--disable-frame-rate-limit"] };
 
@@ -154,12 +157,17 @@ function chromiumCpu(profile) {
   return out;
 }
 
-/// The page's files from `dir` in place of the view's own (vendor/ and the bench pages aside).
+/// The page's scripts and style from `dir` in place of the view's own (vendor/ aside), and the
+/// bench pages.
 async function servePageFrom(page, origin, dir) {
   await page.route(`${origin}**`, (route) => {
     const path = new URL(route.request().url()).pathname.replace(/^\//, "") || "index.html";
     if (barePages[path]) return route.fulfill({ contentType: "text/html", body: barePages[path] });
-    if (!dir || path.startsWith("vendor/") || path.startsWith("api/")) return route.continue();
+    // The document itself always from the view (Chromium's local network access checks block
+    // the WebSocket to 127.0.0.1 of a document fulfilled here): `dir` gives its scripts and style.
+    if (!dir || path.startsWith("vendor/") || path.startsWith("api/") || !/\.(js|css)$/.test(path)) {
+      return route.continue();
+    }
     const types = { html: "text/html", js: "text/javascript", css: "text/css" };
     const file = join(dir, path);
     try {
@@ -171,7 +179,8 @@ async function servePageFrom(page, origin, dir) {
 
 async function fps() {
   const seconds = Number(a.seconds || 10);
-  const flags = (a.flags || "vsync,uncapped").split(",");
+  const flags = (a.flags || "vsync").split(",");
+  const repeats = Number(a.repeat || 1);
   for (const f of flags) check(flagSets[f], `--flags ${f}: one of ${Object.keys(flagSets).join(", ")}`);
   // Recorded every other step: 50 poses/s at 1x, more than the page is asked to draw.
   const runs = { 8: recordedRun("fps_8", 8, Number(a.duration || 60), 3, 2),
@@ -182,19 +191,27 @@ async function fps() {
                            .map((l) => l.split(",")[0]).filter((t) => t !== "")).size;
     offered[n] = rows / Number(a.duration || 60);
   }
-  const before = a.before ? [["before ", a.before], ["", null]] : [["", null]];
-  const cases = [];
-  for (const [label, dir] of before) {
+  // The page's own and, with --before DIR, the older page's: each with multisampling as it
+  // chooses and the other way (?antialias=1 for this page, which leaves it off on software
+  // WebGL; ?antialias=0 for the older, which had it on).
+  const cases = [{ name: "raf", bare: "bench/raf.html", query: "" },
+                 { name: "webgl", bare: "bench/webgl.html", query: "&antialias=1" },
+                 { name: "webgl antialias=0", bare: "bench/webgl.html", query: "&antialias=0" }];
+  for (const [label, dir, other] of [...(a.before ? [["before ", a.before, "?antialias=0"]] : []), ["", null, "?antialias=1"]]) {
     cases.push({ name: `${label}view 8`, agents: 8, dir, query: "" });
     cases.push({ name: `${label}view 256`, agents: 256, dir, query: "" });
-    cases.push({ name: `${label}view 256 ?antialias=0`, agents: 256, dir, query: "?antialias=0" });
+    cases.push({ name: `${label}view 256 ${other}`, agents: 256, dir, query: other });
   }
-  cases.unshift({ name: "raf", bare: "bench/raf.html" },
-                { name: "webgl", bare: "bench/webgl.html", query: "&antialias=1&preserve=1" },
-                { name: "webgl antialias=0", bare: "bench/webgl.html", query: "&antialias=0&preserve=1" });
   const results = [];
-  for (const flag of flags) {
-    let canvas = null;
+  if (a.before) {  // the document comes from the view (servePageFrom): it must be the older one's
+    const view = await startView(a.sextant, [runs[8]]);
+    const served = await (await fetch(view.url)).text();
+    await stopView(view);
+    check(served === readFileSync(join(a.before, "index.html"), "utf8"),
+          `--before ${a.before}: its index.html differs from the view's, which the bench serves for both`);
+  }
+  let canvas = null;
+  for (let repeat = 0; repeat < repeats; ++repeat) for (const flag of flags) {
     for (const c of cases) {
       const agents = c.agents || 8;
       const view = await startView(a.sextant, [runs[agents], "--play"]);
@@ -223,6 +240,7 @@ async function fps() {
         const s1 = await sample(), cpu1 = chromiumCpu(profile);
         const work = await page.evaluate(([from, to]) => window.benchWork.samples.slice(from, to), [s0[5], s1[5]]);
         const wall = (s1[2] - s0[2]) / 1000;
+        const chose = c.bare ? null : await page.evaluate(() => window.sextantView.renderer);
         const r = { flag, name: c.name, agents: c.agents, frames: (s1[0] - s0[0]) / wall, poses: (s1[1] - s0[1]) / wall,
                     callbacks: (s1[3] - s0[3]) / wall, workMs: (s1[4] - s0[4]) / Math.max(1, s1[0] - s0[0]),
                     workP50: quantile(work, 0.5), busy: (s1[4] - s0[4]) / (wall * 1000), load: load() };
@@ -235,7 +253,7 @@ async function fps() {
           `; the page's work ${r.workMs.toFixed(2)} ms a frame drawn (p50 of callbacks ${r.workP50.toFixed(2)} ms, ` +
           `${(r.busy * 100).toFixed(0)} % of the wall time), ${r.callbacks.toFixed(1)} animation frames/s; ` +
           `CPU a frame drawn: GPU process ${r.gpuMs.toFixed(1)} ms, renderer ${r.rendererMs.toFixed(1)} ms, all of Chromium ${r.allMs.toFixed(1)} ms; ` +
-          `canvas ${canvas.w}x${canvas.h}, ${wall.toFixed(1)} s (load ${r.load})`);
+          `canvas ${canvas.w}x${canvas.h}, ${wall.toFixed(1)} s` + (chose ? `; the page chose ${JSON.stringify(chose)}` : "") + ` (load ${r.load})`);
       } finally {
         await context.close();
         rmSync(profile, { recursive: true, force: true });
@@ -243,14 +261,18 @@ async function fps() {
       }
     }
   }
-  // Ratios to the floor of the same run and flags.
+  // Medians over the repeats, and ratios to the floor of the same run and flags.
+  const median = (xs) => { const v = [...xs].sort((x, y) => x - y); return v.length % 2 ? v[v.length >> 1] : (v[v.length / 2 - 1] + v[v.length / 2]) / 2; };
   for (const flag of flags) {
-    const of = (name) => results.find((r) => r.flag === flag && r.name === name);
-    const raf = of("raf"), gl = of("webgl");
-    for (const r of results.filter((x) => x.flag === flag && x.agents)) {
-      console.log(`fps [${flag}] ${r.name}: ${r.frames.toFixed(1)} frames/s = ${(r.frames / gl.frames).toFixed(2)} of bare WebGL ` +
-                  `(${gl.frames.toFixed(1)}), ${(r.frames / raf.frames).toFixed(2)} of bare rAF (${raf.frames.toFixed(1)}); ` +
-                  `CPU a frame ${r.allMs.toFixed(1)} ms = ${(r.allMs / gl.allMs).toFixed(1)}x bare WebGL's (${gl.allMs.toFixed(1)} ms)`);
+    const of = (name, key) => median(results.filter((r) => r.flag === flag && r.name === name).map((r) => r[key]));
+    const rafFps = of("raf", "frames"), glFps = of("webgl antialias=0", "frames"), glMs = of("webgl antialias=0", "allMs");
+    for (const c of cases) {
+      const fps = of(c.name, "frames"), ms = of(c.name, "allMs");
+      console.log(`fps [${flag}] median of ${repeats}: ${c.name}: ${fps.toFixed(1)} frames/s` +
+                  (c.agents ? `, ${of(c.name, "poses").toFixed(1)} poses drawn/s of ${offered[c.agents].toFixed(0)} offered` : "") +
+                  `; ${(fps / glFps).toFixed(2)} of bare WebGL without multisampling (${glFps.toFixed(1)}), ${(fps / rafFps).toFixed(2)} of bare rAF (${rafFps.toFixed(1)}); ` +
+                  `Chromium's CPU a frame ${ms.toFixed(1)} ms (GPU process ${of(c.name, "gpuMs").toFixed(1)}, renderer ${of(c.name, "rendererMs").toFixed(1)}) = ` +
+                  `${(ms / glMs).toFixed(1)}x bare WebGL's ${glMs.toFixed(1)} ms (load ${load()})`);
     }
   }
 }
