@@ -70,6 +70,7 @@ def expected_files(args):
              "share/sextant/profiles/loopback.xml", "share/sextant/idl/sensing.idl",
              # the page of `sextant view` and the npm libraries it runs on (docs/view.md)
              "share/sextant/web/index.html", "share/sextant/web/app.js",
+             "share/sextant/web/scene.js", "share/sextant/web/connection.js",
              "share/sextant/web/vendor/three.module.js", "share/sextant/web/vendor/uPlot.esm.js",
              "share/sextant/web/vendor/addons/controls/OrbitControls.js",
              "include/sextant/agent/controller.h", "include/sextant/agent/agent_main.h",
