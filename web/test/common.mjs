@@ -3,6 +3,19 @@
 import { spawn } from "node:child_process";
 import { readFileSync } from "node:fs";
 
+// The processes a test started, stopped when it exits however it exits (a fail() in the middle
+// of a try exits without its finally): `sextant view` by SIGTERM, `sextant run` by SIGINT (it
+// then stops its world and agents).
+const children = new Map();
+process.on("exit", () => {
+  for (const [child, signal] of children) if (child.exitCode === null && child.signalCode === null) child.kill(signal);
+});
+function started(child, signal) {
+  children.set(child, signal);
+  child.on("exit", () => children.delete(child));
+  return child;
+}
+
 export function fail(message) {
   console.error(`FAIL: ${message}`);
   process.exit(1);
@@ -38,7 +51,7 @@ export function args() {
 /// `sextant view ...` on a free port (--port 0); resolves with {process, url, port} once it
 /// printed the address it serves.
 export function startView(sextant, viewArgs, { env = process.env } = {}) {
-  const child = spawn(sextant, ["view", ...viewArgs, "--port", "0"], { env, stdio: ["ignore", "pipe", "pipe"] });
+  const child = started(spawn(sextant, ["view", ...viewArgs, "--port", "0"], { env, stdio: ["ignore", "pipe", "pipe"] }), "SIGTERM");
   let output = "";
   child.stderr.on("data", (d) => { output += d; process.stderr.write(d); });
   return new Promise((resolve, reject) => {
@@ -111,7 +124,7 @@ export function pose(entry) {
 /// `sextant run SCENARIO --view 0 ...` (a live run with its view on a free port); resolves with
 /// {process, url, exited: Promise<code>} once the view serves.
 export function startRun(sextant, runArgs) {
-  const child = spawn(sextant, ["run", ...runArgs, "--view", "0", "--no-plot"], { stdio: ["ignore", "pipe", "pipe"] });
+  const child = started(spawn(sextant, ["run", ...runArgs, "--view", "0", "--no-plot"], { stdio: ["ignore", "pipe", "pipe"] }), "SIGINT");
   let output = "";
   const exited = new Promise((resolve) => child.on("exit", (code) => resolve(code)));
   child.stderr.on("data", (d) => { output += d; process.stderr.write(d); });
