@@ -9,7 +9,10 @@ against the CSVs it accompanies.
        integrate, record) and exchange_p50_us, the median exchange
 
 usage: mcap_overhead.py --sextant BIN [--agents 256] [--steps 1000] [--run-steps 300]
-                        [--repeats 3] [--domain 83] [--no-run] [--work DIR]
+                        [--repeats 3] [--domain 83] [--no-run] [--before BIN] [--work DIR]
+
+--before BIN: another build (e.g. of an earlier commit) in the same alternation, with run.mcap:
+its times and its file's size beside BIN's (A B C A B C ...; for `run` too unless --no-run).
 `sextant run` starts DDS participants on --domain: take the machine-wide lock around it
 (flock /tmp/sextant-dds.lock python3 bench/mcap_overhead.py ...).
 """
@@ -57,6 +60,7 @@ def main():
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--domain", type=int, default=83)
     parser.add_argument("--no-run", action="store_true", help="sim only (no DDS)")
+    parser.add_argument("--before", help="an earlier build to compare with, in the same run")
     parser.add_argument("--work", help="working directory (default: a temporary one)")
     args = parser.parse_args()
     work = args.work or tempfile.mkdtemp(prefix="sextant-mcap-overhead-")
@@ -72,45 +76,53 @@ def main():
         scenarios[name] = scenario
     print(f"load average before: {os.getloadavg()}")
 
-    sim = {"mcap": [], "no-mcap": []}
+    # variant: (binary, extra arguments)
+    variants = {"mcap": (args.sextant, []), "no-mcap": (args.sextant, ["--no-mcap"])}
+    if args.before:
+        variants["before"] = (args.before, [])
+    sim = {variant: [] for variant in variants}
     for _ in range(args.repeats):
-        for variant in ("mcap", "no-mcap"):
+        for variant, (binary, extra) in variants.items():
             out = os.path.join(work, "sim-" + variant)
-            extra = ["--no-mcap"] if variant == "no-mcap" else []
-            sim[variant].append(timed([args.sextant, "sim", scenarios["sim"], "--out", out,
+            sim[variant].append(timed([binary, "sim", scenarios["sim"], "--out", out,
                                        "--no-plot", "--quiet", *extra]))
-    csv, mcap = sizes(os.path.join(work, "sim-mcap"))
     rows = {"sim": {}}
     for variant, runs in sim.items():
         rows["sim"][variant] = {"wall_s": median([w for w, _ in runs]),
                                 "cpu_s": median([c for _, c in runs])}
-    rows["sim"]["wall_ratio"] = rows["sim"]["mcap"]["wall_s"] / rows["sim"]["no-mcap"]["wall_s"]
-    rows["sim"]["cpu_ratio"] = rows["sim"]["mcap"]["cpu_s"] / rows["sim"]["no-mcap"]["cpu_s"]
-    rows["sim"]["csv_bytes"], rows["sim"]["mcap_bytes"] = csv, mcap
-    rows["sim"]["size_ratio"] = mcap / csv
+    for variant in [v for v in variants if v != "no-mcap"]:
+        csv, mcap = sizes(os.path.join(work, "sim-" + variant))
+        prefix = "" if variant == "mcap" else variant + "_"
+        rows["sim"][prefix + "wall_ratio"] = (rows["sim"][variant]["wall_s"] /
+                                              rows["sim"]["no-mcap"]["wall_s"])
+        rows["sim"][prefix + "cpu_ratio"] = (rows["sim"][variant]["cpu_s"] /
+                                             rows["sim"]["no-mcap"]["cpu_s"])
+        rows["sim"][prefix + "csv_bytes"], rows["sim"][prefix + "mcap_bytes"] = csv, mcap
+        rows["sim"][prefix + "size_ratio"] = mcap / csv
 
     if not args.no_run:
-        run = {"mcap": [], "no-mcap": []}
+        run = {variant: [] for variant in variants}
         for _ in range(args.repeats):
-            for variant in ("mcap", "no-mcap"):
+            for variant, (binary, extra) in variants.items():
                 out = os.path.join(work, "run-" + variant)
                 shutil.rmtree(out, ignore_errors=True)
-                extra = ["--no-mcap"] if variant == "no-mcap" else []
-                timed([args.sextant, "run", scenarios["run"], "--out", out, "--no-plot",
+                timed([binary, "run", scenarios["run"], "--out", out, "--no-plot",
                        "--quiet", "--domain", str(args.domain), *extra])
                 with open(os.path.join(out, "summary.json")) as f:
                     s = json.load(f)
                 run[variant].append((s["step_wall_us"], s["exchange_p50_us"]))
-        csv, mcap = sizes(os.path.join(work, "run-mcap"))
         rows["run"] = {}
         for variant, runs in run.items():
             rows["run"][variant] = {"step_wall_us": median([a for a, _ in runs]),
                                     "exchange_p50_us": median([b for _, b in runs]),
                                     "step_wall_us_each": [a for a, _ in runs]}
-        rows["run"]["step_ratio"] = (rows["run"]["mcap"]["step_wall_us"] /
-                                     rows["run"]["no-mcap"]["step_wall_us"])
-        rows["run"]["csv_bytes"], rows["run"]["mcap_bytes"] = csv, mcap
-        rows["run"]["size_ratio"] = mcap / csv
+        for variant in [v for v in variants if v != "no-mcap"]:
+            csv, mcap = sizes(os.path.join(work, "run-" + variant))
+            prefix = "" if variant == "mcap" else variant + "_"
+            rows["run"][prefix + "step_ratio"] = (rows["run"][variant]["step_wall_us"] /
+                                                  rows["run"]["no-mcap"]["step_wall_us"])
+            rows["run"][prefix + "csv_bytes"], rows["run"][prefix + "mcap_bytes"] = csv, mcap
+            rows["run"][prefix + "size_ratio"] = mcap / csv
     print(f"load average after: {os.getloadavg()}")
     print(json.dumps(rows, indent=2))
     if not args.work:

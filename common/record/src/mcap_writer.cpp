@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
+#include <string>
 
 #include "mcap_format.h"
 #include "sextant/base/error.h"
@@ -28,8 +29,24 @@ McapWriter::McapWriter(const std::string& path, McapWriterOptions options)
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) throw InputError(path + ": cannot create: " + errno_text());
   if (options_.zstd_level > 0) {
-    zstd_ = ZSTD_createCCtx();
-    if (!zstd_) throw std::runtime_error(path + ": cannot make a zstd context");
+    auto* zstd = ZSTD_createCCtx();
+    zstd_ = zstd;
+    if (!zstd) throw std::runtime_error(path + ": cannot make a zstd context");
+    // Sticky parameters: every chunk is compressed with them (ZSTD_compress2).
+    auto set = [&](ZSTD_cParameter parameter, int value) {
+      const std::size_t result = ZSTD_CCtx_setParameter(zstd, parameter, value);
+      if (ZSTD_isError(result)) {
+        ZSTD_freeCCtx(zstd);  // the destructor does not run for a constructor that throws
+        zstd_ = nullptr;
+        ::close(fd_);
+        fd_ = -1;
+        throw std::runtime_error(path + ": zstd parameter " + std::to_string(parameter) + " = " +
+                                 std::to_string(value) + ": " + ZSTD_getErrorName(result));
+      }
+    };
+    set(ZSTD_c_compressionLevel, options_.zstd_level);
+    if (options_.zstd_window_log > 0) set(ZSTD_c_windowLog, options_.zstd_window_log);
+    if (options_.zstd_hash_log > 0) set(ZSTD_c_hashLog, options_.zstd_hash_log);
   }
   std::string start(mcap::kMagic, mcap::kMagicSize);
   std::string header;
@@ -159,9 +176,8 @@ void McapWriter::flush_chunk() {
       compressed_.reset(new char[bound]);  // not zeroed: zstd writes what it uses
       compressed_capacity_ = bound;
     }
-    const std::size_t size =
-        ZSTD_compressCCtx(static_cast<ZSTD_CCtx*>(zstd_), compressed_.get(), compressed_capacity_,
-                          chunk_.data(), chunk_.size(), options_.zstd_level);
+    const std::size_t size = ZSTD_compress2(static_cast<ZSTD_CCtx*>(zstd_), compressed_.get(),
+                                            compressed_capacity_, chunk_.data(), chunk_.size());
     if (ZSTD_isError(size)) {
       throw std::runtime_error(path_ + ": zstd: " + ZSTD_getErrorName(size));
     }

@@ -195,6 +195,50 @@ TEST(Unit, McapWriterWithoutCompressionAndWithNothingWritten) {
   EXPECT_TRUE(uncompressed);
 }
 
+/// The compressed bytes of every chunk of an MCAP file.
+std::uint64_t compressed_chunk_bytes(const std::string& file) {
+  std::uint64_t bytes = 0;
+  for (const Record& r : records(std::string_view(file).substr(8, file.size() - 16), 8)) {
+    if (r.opcode != mcap::kChunk) continue;
+    Cursor c(r.content);
+    for (int k = 0; k < 3; ++k) c.get<std::uint64_t>();
+    c.get<std::uint32_t>();
+    EXPECT_EQ(c.string(), "zstd");
+    bytes += c.get<std::uint64_t>();
+  }
+  return bytes;
+}
+
+TEST(Unit, McapWriterMatchesTextAcrossTheWholeChunk) {
+  // What keeps run.mcap small (docs/recording.md): a row repeats much of the rows before it
+  // (the axes, the graph's indices, the ghost's points), further back than zstd level 1's own
+  // window of 512 KiB. Here a message of 1.9 MiB of random digits, written twice into one chunk:
+  // the second copy must cost next to nothing, as it does when the window spans the chunk
+  // (with level 1's own window it costs as much as the first).
+  std::string digits;
+  std::uint64_t state = 88172645463325252u;  // xorshift64
+  while (digits.size() < (19u << 20) / 10) {
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    digits += static_cast<char>('0' + state % 10);
+  }
+  auto write = [&](const std::string& name, int copies) {
+    const std::string path = (test_dir() / name).string();
+    McapWriterOptions options;
+    options.chunk_max_age_s = 1e9;  // one chunk, however slow the machine
+    McapWriter writer(path, options);
+    const ChannelId a = writer.add_channel(channel("/a", "A"));
+    for (int copy = 0; copy < copies; ++copy) writer.write(a, copy, copy, digits);
+    writer.close();
+    return slurp(path);
+  };
+  const std::string once = write("once.mcap", 1), twice = write("twice.mcap", 2);
+  const std::uint64_t one = compressed_chunk_bytes(once), two = compressed_chunk_bytes(twice);
+  ASSERT_GT(one, digits.size() / 3);  // random digits: about log2(10) / 8 of a byte each
+  EXPECT_LT(two, one + one / 10) << "the second copy, 1.9 MiB back in the chunk, is not matched";
+}
+
 TEST(Unit, McapWriterRefusesAFileItCannotCreate) {
   const std::string blocker = (test_dir() / "file").string();
   testing::write(blocker, "x");

@@ -7,7 +7,8 @@
 //
 // Schemas, channels and metadata go straight into the data section when added (so a file cut
 // short still names its channels); messages go into chunks, compressed with zstd on the calling
-// thread, each followed by one Message Index per channel it holds. A chunk is written (with
+// thread (its window over the whole chunk), each followed by one Message Index per channel it
+// holds. A chunk is written (with
 // write(2): in the kernel's hands, so a process killed afterwards keeps it) once it holds
 // `chunk_size` uncompressed bytes or its first message is `chunk_max_age_s` old. Every CRC the
 // format has is filled in: each chunk's records, the data section, the summary.
@@ -31,6 +32,11 @@ struct McapWriterOptions {
   int zstd_level = 1;                 // 0: no compression (compression "")
   std::string profile;                // MCAP Header profile (none of the well-known ones)
   std::string library = "sextant";    // Header library
+  // zstd's window (log2 bytes) and match finder's hash table (log2 entries) at that level; 0:
+  // the level's own (level 1 on 4 MiB: 19 and 14). The window covers a whole chunk, so that a
+  // row matches all the rows before it in the chunk, not only the last one (docs/recording.md).
+  int zstd_window_log = 22;
+  int zstd_hash_log = 15;
 };
 
 class McapWriter : public ChannelSink {
