@@ -13,6 +13,7 @@ usage: mcap_overhead.py --sextant BIN [--agents 256] [--steps 1000] [--run-steps
 
 --before BIN: another build (e.g. of an earlier commit) in the same alternation, with run.mcap:
 its times and its file's size beside BIN's (A B C A B C ...; for `run` too unless --no-run).
+Each BIN must find its share/sextant (a build tree's coordinator/sextant, or an installed one).
 `sextant run` starts DDS participants on --domain: take the machine-wide lock around it
 (flock /tmp/sextant-dds.lock python3 bench/mcap_overhead.py ...).
 """
