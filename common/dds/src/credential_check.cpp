@@ -167,22 +167,23 @@ std::string prefix_of_name(const X509_NAME* name, const std::string& what) {
 std::string handshake_prefix(const std::string& subject) {
   using Name = std::unique_ptr<X509_NAME, Deleter<X509_NAME, X509_NAME_free>>;
   Name name(X509_NAME_new());
+  if (!name) throw InputError("security: out of memory for the subject " + subject);
   // "/A=v/B=w" as openssl -subj reads it (UTF-8 strings, its default string mask).
   std::size_t at = 0;
-  while (name && at < subject.size()) {
-    if (subject[at] != '/') throw InputError("security: subject " + subject + ": no '/' at " + std::to_string(at));
+  while (at < subject.size()) {
+    if (subject[at] != '/')
+      throw InputError("security: subject " + subject + ": no '/' at " + std::to_string(at));
     const std::size_t end = std::min(subject.find('/', at + 1), subject.size());
     const std::string field = subject.substr(at + 1, end - at - 1);
     const std::size_t equals = field.find('=');
     if (equals == std::string::npos ||
-        X509_NAME_add_entry_by_txt(name.get(), field.substr(0, equals).c_str(), MBSTRING_UTF8,
-                                   reinterpret_cast<const unsigned char*>(field.c_str()) + equals + 1,
-                                   -1, -1, 0) != 1) {
+        X509_NAME_add_entry_by_txt(
+            name.get(), field.substr(0, equals).c_str(), MBSTRING_UTF8,
+            reinterpret_cast<const unsigned char*>(field.c_str()) + equals + 1, -1, -1, 0) != 1) {
       throw InputError("security: subject " + subject + ": cannot read '" + field + "'");
     }
     at = end;
   }
-  if (!name) throw InputError("security: out of memory for the subject " + subject);
   return prefix_of_name(name.get(), subject);
 }
 

@@ -188,12 +188,7 @@ void McapWriter::flush_chunk() {
   }
   std::string out;
   out.reserve(records.size() + 64 + 32 * chunk_index_.size());
-  ChunkIndexRecord index;
-  index.start = chunk_start_;
-  index.end = chunk_end_;
-  index.offset = offset_;
-  index.compressed = records.size();
-  index.uncompressed = chunk_.size();
+  const std::uint64_t chunk_offset = offset_;
   std::string content;
   mcap::put<std::uint64_t>(content, chunk_start_);
   mcap::put<std::uint64_t>(content, chunk_end_);
@@ -205,12 +200,14 @@ void McapWriter::flush_chunk() {
   mcap::put<std::uint64_t>(out, content.size() + records.size());
   out += content;
   out.append(records);
-  index.length = out.size();
+  const std::uint64_t chunk_length = out.size();
+  std::string index_offsets;  // of the Chunk Index: channel, Message Index offset
   // One Message Index per channel of the chunk, its entries in log-time order.
   for (auto& [channel, entries] : chunk_index_) {
     std::stable_sort(entries.begin(), entries.end(),
                      [](const auto& a, const auto& b) { return a.first < b.first; });
-    index.index_offsets[channel] = offset_ + out.size();
+    mcap::put<std::uint16_t>(index_offsets, channel);
+    mcap::put<std::uint64_t>(index_offsets, offset_ + out.size());
     std::string message_index;
     mcap::put<std::uint16_t>(message_index, channel);
     mcap::put<std::uint32_t>(message_index, static_cast<std::uint32_t>(16 * entries.size()));
@@ -220,28 +217,22 @@ void McapWriter::flush_chunk() {
     }
     mcap::put_record(out, mcap::kMessageIndex, message_index);
   }
-  index.index_length = offset_ + out.size() - (index.offset + index.length);
+  const std::uint64_t index_length = offset_ + out.size() - (chunk_offset + chunk_length);
   write_bytes(out);  // the chunk and its indexes in one write(2)
+  // Its Chunk Index record for the summary.
+  std::string fields;
+  mcap::put<std::uint64_t>(fields, chunk_start_);
+  mcap::put<std::uint64_t>(fields, chunk_end_);
+  mcap::put<std::uint64_t>(fields, chunk_offset);
+  mcap::put<std::uint64_t>(fields, chunk_length);
+  mcap::put<std::uint32_t>(fields, static_cast<std::uint32_t>(index_offsets.size()));
+  fields += index_offsets;
+  mcap::put<std::uint64_t>(fields, index_length);
+  mcap::put_string(fields, compression);
+  mcap::put<std::uint64_t>(fields, records.size());
+  mcap::put<std::uint64_t>(fields, chunk_.size());
   std::string record;
-  {
-    std::string fields;
-    mcap::put<std::uint64_t>(fields, index.start);
-    mcap::put<std::uint64_t>(fields, index.end);
-    mcap::put<std::uint64_t>(fields, index.offset);
-    mcap::put<std::uint64_t>(fields, index.length);
-    std::string offsets;
-    for (const auto& [channel, at] : index.index_offsets) {
-      mcap::put<std::uint16_t>(offsets, channel);
-      mcap::put<std::uint64_t>(offsets, at);
-    }
-    mcap::put<std::uint32_t>(fields, static_cast<std::uint32_t>(offsets.size()));
-    fields += offsets;
-    mcap::put<std::uint64_t>(fields, index.index_length);
-    mcap::put_string(fields, compression);
-    mcap::put<std::uint64_t>(fields, index.compressed);
-    mcap::put<std::uint64_t>(fields, index.uncompressed);
-    mcap::put_record(record, mcap::kChunkIndex, fields);
-  }
+  mcap::put_record(record, mcap::kChunkIndex, fields);
   if (!chunk_index_file_) {
     chunk_index_records_ += record;
   } else if (std::fwrite(record.data(), 1, record.size(), chunk_index_file_) != record.size()) {

@@ -65,11 +65,6 @@ class McapWriter : public ChannelSink {
   std::uint64_t bytes_written() const { return offset_; }
 
  private:
-  struct ChunkIndexRecord {
-    std::uint64_t start = 0, end = 0, offset = 0, length = 0;
-    std::map<ChannelId, std::uint64_t> index_offsets;
-    std::uint64_t index_length = 0, compressed = 0, uncompressed = 0;
-  };
   struct MetadataIndexRecord {
     std::uint64_t offset = 0, length = 0;
     std::string name;
